@@ -12,7 +12,9 @@ mod scene;
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use gpsins::filter::layout::{CLOCK_BIAS, CLOCK_DRIFT, CORE, GPS_BIAS, LOOSE_N, PR_BIAS, TIGHT_N};
-use gpsins::filter::{gauss_markov, ins_process_noise, Ekf, ErrorDynamics, NoiseModel, ScalarObs};
+use gpsins::filter::{
+    gauss_markov, ins_process_noise, Ekf, ErrorDynamics, Interval, Linearization, NoiseModel, ScalarObs,
+};
 use gpsins::gnss::{solve, RangeErrorModel};
 use gpsins::ins::Strapdown;
 use gpsins::measure::{
@@ -78,45 +80,56 @@ fn filter<const N: usize>(tight: bool) -> (Ekf<N>, ErrorDynamics<N>, SVector<f64
 }
 
 /// The filter after one second of prediction along the scene (a dense covariance), with its
-/// dynamics linearized at the last step, and `pending` prediction left unflushed.
-fn propagated<const N: usize>(tight: bool, pending: usize) -> (Ekf<N>, ErrorDynamics<N>, SVector<f64, N>) {
+/// dynamics linearized there.
+fn propagated<const N: usize>(tight: bool) -> (Ekf<N>, ErrorDynamics<N>, SVector<f64, N>) {
     let (mut ekf, mut f, q) = filter::<N>(tight);
     let mut ins = Strapdown::new(scene::truth(0.0), scene::GRAVITY);
     let inc = scene::imu();
-    for k in 0..STEPS_PER_EPOCH + pending {
+    let mut interval = Interval::default();
+    for k in 0..STEPS_PER_EPOCH {
         let before = ins.state;
         let kin = ins.step(&inc);
-        f.set_ins(&before, &kin, -1.0 / 10_800.0, -1.0 / 10_800.0);
-        ekf.predict(&f, &q, DT);
-        if k < STEPS_PER_EPOCH && k % 10 == 9 {
-            ekf.flush();
+        interval.add(&Linearization::at(&before, &kin), DT);
+        if k % 10 == 9 {
+            f.set_ins(&interval.mean().unwrap(), BIAS_RATE, BIAS_RATE);
+            ekf.propagate(&f, &q, interval.duration());
+            interval.clear();
         }
     }
     (ekf, f, q)
 }
 
+/// Gauss-Markov rate of the sensor biases in these benchmarks (1/s).
+const BIAS_RATE: f64 = -1.0 / 10_800.0;
+
 fn covariance_n<const N: usize>(c: &mut Criterion, tight: bool) {
     let mut g = c.benchmark_group(format!("covariance/{N}"));
-    let (ekf, f, q) = propagated::<N>(tight, 0);
-    g.bench_function("predict", |b| {
-        b.iter_batched_ref(|| ekf.clone(), |e| e.predict(black_box(&f), &q, DT), BatchSize::LargeInput)
-    });
-    let (pending, _, _) = propagated::<N>(tight, 10);
-    g.bench_function("flush", |b| {
-        b.iter_batched_ref(|| pending.clone(), |e| e.flush(), BatchSize::LargeInput)
-    });
-    // What the navigator pays per IMU step: linearize, predict, and flush every tenth step.
+    let (ekf, f, q) = propagated::<N>(tight);
+    // One covariance interval (0.1 s): F at the mean point, then Phi (P + Q/2) Phi^T + Q/2.
     let s = scene::truth(0.0);
     let kin = Strapdown::new(s, scene::GRAVITY).step(&scene::imu());
+    let point = Linearization::at(&s, &kin);
+    g.bench_function("propagate", |b| {
+        b.iter_batched_ref(
+            || (ekf.clone(), f),
+            |(e, f)| {
+                f.set_ins(black_box(&point), BIAS_RATE, BIAS_RATE);
+                e.propagate(f, &q, 0.1)
+            },
+            BatchSize::LargeInput,
+        )
+    });
+    // What the navigator pays per IMU step: add the step to the interval, propagate every tenth.
     g.bench_function("per_imu_step", |b| {
         b.iter_custom(|iters| {
-            let (mut e, mut f) = (ekf.clone(), f);
+            let (mut e, mut f, mut interval) = (ekf.clone(), f, Interval::default());
             let t0 = Instant::now();
             for k in 0..iters {
-                f.set_ins(black_box(&s), &kin, -1.0 / 10_800.0, -1.0 / 10_800.0);
-                e.predict(&f, &q, DT);
+                interval.add(black_box(&point), DT);
                 if k % 10 == 9 {
-                    e.flush();
+                    f.set_ins(&interval.mean().unwrap(), BIAS_RATE, BIAS_RATE);
+                    e.propagate(&f, &q, interval.duration());
+                    interval.clear();
                 }
             }
             t0.elapsed()
@@ -128,10 +141,9 @@ fn covariance_n<const N: usize>(c: &mut Criterion, tight: bool) {
 fn covariance(c: &mut Criterion) {
     let s = scene::truth(0.0);
     let kin = Strapdown::new(s, scene::GRAVITY).step(&scene::imu());
+    let point = Linearization::at(&s, &kin);
     let (_, mut f, _) = filter::<LOOSE_N>(false);
-    c.bench_function("covariance/set_ins", |b| {
-        b.iter(|| f.set_ins(black_box(&s), black_box(&kin), -1.0 / 10_800.0, -1.0 / 10_800.0))
-    });
+    c.bench_function("covariance/set_ins", |b| b.iter(|| f.set_ins(black_box(&point), BIAS_RATE, BIAS_RATE)));
     covariance_n::<LOOSE_N>(c, false);
     covariance_n::<TIGHT_N>(c, true);
 }
@@ -156,8 +168,8 @@ fn updates(c: &mut Criterion) {
     let mut g = c.benchmark_group("update");
 
     // One scalar Joseph update of each size.
-    let (loose, _, _) = propagated::<LOOSE_N>(false, 0);
-    let (mut tight, _, _) = propagated::<TIGHT_N>(true, 0);
+    let (loose, _, _) = propagated::<LOOSE_N>(false);
+    let (mut tight, _, _) = propagated::<TIGHT_N>(true);
     let h = |n: usize| SVector::<f64, 29>::from_fn(|i, _| if i < n { 0.1 * (i as f64 + 1.0) } else { 0.0 });
     let obs18 = ScalarObs { z: 0.3, h: h(18).fixed_rows::<LOOSE_N>(0).into_owned(), r: 1.0 };
     let obs29 = ScalarObs { z: 0.3, h: h(29), r: 1.0 };

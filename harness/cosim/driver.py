@@ -1,7 +1,11 @@
-"""Drive the FMU with FMPy's FMU2Slave: one set call per type per step, one get call per type.
+"""Drive the FMU with FMPy's FMU2Slave: at most one set call per type per step, one get call
+per type.
 
 The per-step calls go straight to FMPy's ctypes bindings with value and reference arrays
-prepared once, so the harness adds as little as possible to the FMU's own cost.
+prepared once, so the harness adds as little as possible to the FMU's own cost. FMI inputs keep
+their value until set again, so a step sets only what changed: the inputs that change at (almost)
+every step (the IMU) always, and the held ones (GNSS channels, counters, flags) together, at the
+steps where one of them changes. The FMU sees exactly the values of setting everything.
 """
 
 from __future__ import annotations
@@ -105,6 +109,39 @@ class _Group:
         self.view = np.ctypeslib.as_array(self.buf) if self.n else np.zeros(0)
 
 
+class _Feed:
+    """The inputs of one FMI type over the run, and which of them each step must set.
+
+    Columns that change at more than half of the steps are "fast" and set at every step; the
+    others are held and set, with the fast ones in the same call, only at the steps where one
+    of them changes (and at the first). A NaN compares unequal to itself, so it is always sent.
+    """
+
+    def __init__(self, names: list[str], columns: list[np.ndarray], group, ctype: type) -> None:
+        data = np.column_stack(columns)
+        n = len(data)
+        differs = np.ones((n, data.shape[1]), dtype=bool)
+        if n > 1:
+            differs[1:] = data[1:] != data[:-1]
+        fast = differs[1:].mean(axis=0) > 0.5 if n > 1 else np.ones(data.shape[1], dtype=bool)
+        self.everything = group(names, ctype)
+        self.fast = group([m for m, f in zip(names, fast, strict=True) if f], ctype)
+        self.data = data
+        self.data_fast = data[:, fast]
+        self.set_all = differs[:, ~fast].any(axis=1)
+        self.set_all[0] = True
+
+    def group_at(self, k: int) -> _Group | None:
+        """The group to set at step k with its buffer filled, or None when nothing changed."""
+        if self.set_all[k]:
+            self.everything.view[:] = self.data[k]
+            return self.everything
+        if self.fast.n:
+            self.fast.view[:] = self.data_fast[k]
+            return self.fast
+        return None
+
+
 def _variables(md: object) -> dict[str, object]:
     return {v.name: v for v in md.modelVariables}
 
@@ -192,16 +229,14 @@ def _simulate(
     out_names = {
         t: [n for n in outputs if variables[n].type == t] for t in ("Real", "Integer", "Boolean")
     }
-    ins = {
-        "Real": group(in_names["Real"], ctypes.c_double),
-        "Integer": group(in_names["Integer"], ctypes.c_int),
-        "Boolean": group(in_names["Boolean"], ctypes.c_int),
+    ctypes_of = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int}
+    data_of = {"Real": inputs.real, "Integer": inputs.integer, "Boolean": inputs.boolean}
+    feeds = {
+        t: _Feed(in_names[t], [data_of[t][n] for n in in_names[t]], group, ctypes_of[t])
+        for t in in_names
+        if in_names[t]
     }
-    outs = {
-        "Real": group(out_names["Real"], ctypes.c_double),
-        "Integer": group(out_names["Integer"], ctypes.c_int),
-        "Boolean": group(out_names["Boolean"], ctypes.c_int),
-    }
+    outs = {t: group(out_names[t], ctypes_of[t]) for t in ("Real", "Integer", "Boolean")}
     setters = {
         "Real": dll.fmi2SetReal,
         "Integer": dll.fmi2SetInteger,
@@ -212,20 +247,9 @@ def _simulate(
         "Integer": dll.fmi2GetInteger,
         "Boolean": dll.fmi2GetBoolean,
     }
-    data_in = {
-        "Real": np.column_stack([inputs.real[n] for n in in_names["Real"]])
-        if in_names["Real"]
-        else None,
-        "Integer": np.column_stack([inputs.integer[n] for n in in_names["Integer"]])
-        if in_names["Integer"]
-        else None,
-        "Boolean": np.column_stack([inputs.boolean[n] for n in in_names["Boolean"]])
-        if in_names["Boolean"]
-        else None,
-    }
     n = inputs.n_steps
     hist = {t: np.zeros((n + 1, outs[t].n)) for t in outs}
-    active_in = [t for t in ins if ins[t].n]
+    active_in = [(setters[t], feed) for t, feed in feeds.items()]
     active_out = [t for t in outs if outs[t].n]
 
     def read(k: int) -> None:
@@ -240,10 +264,10 @@ def _simulate(
     t = start_time
     do_step = dll.fmi2DoStep
     for k in range(n):
-        for typ in active_in:
-            g = ins[typ]
-            g.view[:] = data_in[typ][k]
-            _check(setters[typ](comp, g.vr, g.n, g.buf), "set", log)
+        for setter, feed in active_in:
+            g = feed.group_at(k)
+            if g is not None:
+                _check(setter(comp, g.vr, g.n, g.buf), "set", log)
         status = do_step(comp, t, inputs.dt, 1)
         if status == FMI_WARNING:
             warnings += 1

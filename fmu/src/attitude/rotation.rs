@@ -11,14 +11,21 @@ pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
 /// sin(x/2)/x near zero so tiny increments keep full precision.
 pub fn quat_from_rotvec(phi: &Vector3<f64>) -> UnitQuaternion<f64> {
     let a2 = phi.norm_squared();
-    let (c, s) = if a2 < 1e-12 {
-        (1.0 - a2 / 8.0 + a2 * a2 / 384.0, 0.5 - a2 / 48.0 + a2 * a2 / 3840.0)
+    // Below 0.01 rad (an IMU step's rotation at up to 57 deg/s and 100 Hz) the series through
+    // a^6 is exact to double precision (the next terms are a^8 / 1e7 < 1e-23), and cheaper than
+    // sin_cos.
+    let (c, s) = if a2 < 1e-4 {
+        (
+            1.0 - a2 * (1.0 / 8.0) * (1.0 - a2 * (1.0 / 48.0) * (1.0 - a2 * (1.0 / 120.0))),
+            0.5 - a2 * (1.0 / 48.0) * (1.0 - a2 * (1.0 / 80.0) * (1.0 - a2 * (1.0 / 168.0))),
+        )
     } else {
         let a = a2.sqrt();
         let (sh, ch) = (0.5 * a).sin_cos();
         (ch, sh / a)
     };
-    UnitQuaternion::new_normalize(Quaternion::new(c, s * phi.x, s * phi.y, s * phi.z))
+    // Unit to rounding by construction: c^2 + (s a)^2 = 1.
+    UnitQuaternion::new_unchecked(Quaternion::new(c, s * phi.x, s * phi.y, s * phi.z))
 }
 
 /// Rotation vector (rad) of a unit quaternion, with angle in [0, pi].
@@ -62,11 +69,20 @@ mod tests {
     }
 
     #[test]
-    fn small_angle_series_matches_closed_form_at_the_switch() {
-        let phi = Vector3::new(0.6e-6, -0.5e-6, 0.4e-6);
-        let q = quat_from_rotvec(&phi);
-        let a = phi.norm();
-        assert!((q.w - (0.5 * a).cos()).abs() < 1e-16);
-        assert!((q.i - (0.5 * a).sin() / a * phi.x).abs() < 1e-20);
+    fn small_angle_series_matches_closed_form_up_to_the_switch() {
+        let dir = Vector3::new(0.6, -0.5, 0.4).normalize();
+        for a in [1e-9, 1e-6, 1e-3, 0.00999999, 0.0100001, 0.5] {
+            let phi = dir * a;
+            let q = quat_from_rotvec(&phi);
+            let (sh, ch) = (0.5 * a).sin_cos();
+            assert!((q.w - ch).abs() <= 2.3e-16, "a {a}: w off by {:e}", q.w - ch);
+            let v = q.imag();
+            assert!(
+                (v - dir * sh).norm() <= 2.3e-16 * sh,
+                "a {a}: vector off by {:e}",
+                (v - dir * sh).norm()
+            );
+            assert!((q.into_inner().norm() - 1.0).abs() <= 4.5e-16, "a {a}: not unit");
+        }
     }
 }

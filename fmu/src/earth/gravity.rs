@@ -17,8 +17,13 @@ pub enum GravityModel {
 
 /// Gravity vector in NED (m/s^2) at a geodetic position.
 pub fn gravity_ned(model: GravityModel, p: &Geodetic) -> Vector3<f64> {
+    gravity_ned_with_sin(model, p, p.lat.sin())
+}
+
+/// [`gravity_ned`] given the sine of the latitude (the strapdown has it already).
+pub fn gravity_ned_with_sin(model: GravityModel, p: &Geodetic, sin_lat: f64) -> Vector3<f64> {
     match model {
-        GravityModel::Normal => Vector3::new(0.0, 0.0, normal_gravity(p.lat, p.alt)),
+        GravityModel::Normal => Vector3::new(0.0, 0.0, normal_gravity_with_sin(sin_lat, p.alt)),
         GravityModel::J2 => {
             let r = geodetic_to_ecef(p);
             let g_e = j2_gravitation_ecef(&r) + centrifugal_ecef(&r);
@@ -29,7 +34,12 @@ pub fn gravity_ned(model: GravityModel, p: &Geodetic) -> Vector3<f64> {
 
 /// Magnitude of WGS84 normal gravity at latitude `lat` (rad) and height `h` (m).
 pub fn normal_gravity(lat: f64, h: f64) -> f64 {
-    let s2 = lat.sin().powi(2);
+    normal_gravity_with_sin(lat.sin(), h)
+}
+
+/// [`normal_gravity`] given the sine of the latitude.
+pub fn normal_gravity_with_sin(sin_lat: f64, h: f64) -> f64 {
+    let s2 = sin_lat * sin_lat;
     let g0 = GAMMA_E * (1.0 + SOMIGLIANA_K * s2) / (1.0 - E2 * s2).sqrt();
     g0 * (1.0 - 2.0 / A * (1.0 + F + M_RATIO - 2.0 * F * s2) * h + 3.0 * h * h / (A * A))
 }

@@ -14,7 +14,11 @@ pub struct Radii {
 impl Radii {
     /// Radii at geodetic latitude `lat` (rad).
     pub fn at(lat: f64) -> Self {
-        let s = lat.sin();
+        Radii::from_sin_lat(lat.sin())
+    }
+
+    /// Radii from the sine of the geodetic latitude (when the caller has it already).
+    pub fn from_sin_lat(s: f64) -> Self {
         let w2 = 1.0 - E2 * s * s;
         let w = w2.sqrt();
         Radii { meridian: A * (1.0 - E2) / (w2 * w), transverse: A / w }

@@ -6,15 +6,26 @@ use nalgebra::Vector3;
 
 /// Earth rate w.r.t. inertial space, in NED, at geodetic latitude `lat` (rad/s).
 pub fn earth_rate_ned(lat: f64) -> Vector3<f64> {
-    Vector3::new(OMEGA_IE * lat.cos(), 0.0, -OMEGA_IE * lat.sin())
+    let (s, c) = lat.sin_cos();
+    earth_rate_ned_with(s, c)
+}
+
+/// [`earth_rate_ned`] given the sine and cosine of the latitude.
+pub fn earth_rate_ned_with(sin_lat: f64, cos_lat: f64) -> Vector3<f64> {
+    Vector3::new(OMEGA_IE * cos_lat, 0.0, -OMEGA_IE * sin_lat)
 }
 
 /// Transport rate (rotation of NED w.r.t. the Earth) for NED velocity `v` at latitude `lat`
 /// and height `h` (rad/s).
 pub fn transport_rate_ned(lat: f64, h: f64, v: &Vector3<f64>, radii: &Radii) -> Vector3<f64> {
+    transport_rate_ned_with(lat.tan(), h, v, radii)
+}
+
+/// [`transport_rate_ned`] given the tangent of the latitude.
+pub fn transport_rate_ned_with(tan_lat: f64, h: f64, v: &Vector3<f64>, radii: &Radii) -> Vector3<f64> {
     let rn = radii.transverse + h;
     let rm = radii.meridian + h;
-    Vector3::new(v.y / rn, -v.x / rm, -v.y * lat.tan() / rn)
+    Vector3::new(v.y / rn, -v.x / rm, -v.y * tan_lat / rn)
 }
 
 #[cfg(test)]

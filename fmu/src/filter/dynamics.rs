@@ -10,7 +10,31 @@ use crate::attitude::skew;
 use crate::earth::wgs84::OMEGA_IE;
 use crate::earth::Radii;
 use crate::ins::{NavState, StepKinematics};
-use nalgebra::{Matrix3, SMatrix, SVector};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+
+/// The point F is evaluated at: the navigation state and the step's specific force. The filter
+/// averages it over a covariance interval (see `Interval`); every entry of F is linear in the
+/// attitude matrix and the specific force, so their means give the interval's mean F.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Linearization {
+    /// Latitude (rad).
+    pub lat: f64,
+    /// Height (m).
+    pub alt: f64,
+    /// NED velocity (m/s).
+    pub v_ned: Vector3<f64>,
+    /// Body-to-NED attitude matrix C_b^n.
+    pub c_bn: Matrix3<f64>,
+    /// Specific force, NED (m/s^2).
+    pub f_ned: Vector3<f64>,
+}
+
+impl Linearization {
+    /// The linearization point of one IMU step from `s` with kinematics `k`.
+    pub fn at(s: &NavState, k: &StepKinematics) -> Self {
+        Linearization { lat: s.pos.lat, alt: s.pos.alt, v_ned: s.v_ned, c_bn: k.c_bn, f_ned: k.f_ned }
+    }
+}
 
 /// Continuous-time noise of the INS error states (spectral densities, SI).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -52,19 +76,19 @@ impl<const N: usize> ErrorDynamics<N> {
         ErrorDynamics { core: SMatrix::zeros(), diag, coupling }
     }
 
-    /// Fill the INS block for the current state and step kinematics. `ba_rate`, `bg_rate` are
-    /// the Gauss-Markov rates (-1/tau or 0) of the sensor biases.
-    pub fn set_ins(&mut self, s: &NavState, k: &StepKinematics, ba_rate: f64, bg_rate: f64) {
+    /// Fill the INS block at linearization point `l`. `ba_rate`, `bg_rate` are the Gauss-Markov
+    /// rates (-1/tau or 0) of the sensor biases.
+    pub fn set_ins(&mut self, l: &Linearization, ba_rate: f64, bg_rate: f64) {
         let f = &mut self.core;
         *f = SMatrix::zeros();
-        let lat = s.pos.lat;
-        let h = s.pos.alt;
-        let v = s.v_ned;
+        let lat = l.lat;
+        let h = l.alt;
+        let v = l.v_ned;
         let r = Radii::at(lat);
         let (rm, rn) = (r.meridian + h, r.transverse + h);
         let (sl, cl) = lat.sin_cos();
         let tl = sl / cl;
-        let c_bn = s.q_nb.to_rotation_matrix().into_inner();
+        let c_bn = l.c_bn;
         let w_ie = nalgebra::Vector3::new(OMEGA_IE * cl, 0.0, -OMEGA_IE * sl);
         let w_en = nalgebra::Vector3::new(v.y / rn, -v.x / rm, -v.y * tl / rn);
         let w_in = w_ie + w_en;
@@ -103,7 +127,7 @@ impl<const N: usize> ErrorDynamics<N> {
         f.fixed_view_mut::<3, 3>(VEL, POS).copy_from(&fvr);
         let fvv = skew(&v) * dwen_dv - skew(&(2.0 * w_ie + w_en));
         f.fixed_view_mut::<3, 3>(VEL, VEL).copy_from(&fvv);
-        f.fixed_view_mut::<3, 3>(VEL, ATT).copy_from(&skew(&k.f_ned));
+        f.fixed_view_mut::<3, 3>(VEL, ATT).copy_from(&skew(&l.f_ned));
         f.fixed_view_mut::<3, 3>(VEL, BA).copy_from(&(-c_bn));
 
         // Attitude error.

@@ -1,7 +1,8 @@
-//! The Kalman filter proper: state, covariance, prediction with an accumulated transition
-//! matrix, and sequential scalar updates in Joseph form with an innovation gate.
+//! The Kalman filter proper: state, covariance, prediction over an interval with the block
+//! transition matrix, and sequential scalar updates in Joseph form with an innovation gate.
 
 use super::dynamics::ErrorDynamics;
+use super::transition::Transition;
 use nalgebra::{SMatrix, SVector};
 
 /// One scalar measurement: innovation model z = h^T x + v, v ~ N(0, r).
@@ -33,51 +34,37 @@ pub struct Ekf<const N: usize> {
     pub x: SVector<f64, N>,
     /// Covariance.
     pub p: SMatrix<f64, N, N>,
-    phi: SMatrix<f64, N, N>,
-    q_sum: SVector<f64, N>,
-    pending: bool,
 }
 
 impl<const N: usize> Ekf<N> {
     /// A filter with zero state and diagonal covariance `p0_diag`.
     pub fn new(p0_diag: &SVector<f64, N>) -> Self {
-        Ekf {
-            x: SVector::zeros(),
-            p: SMatrix::from_diagonal(p0_diag),
-            phi: SMatrix::identity(),
-            q_sum: SVector::zeros(),
-            pending: false,
-        }
+        Ekf { x: SVector::zeros(), p: SMatrix::from_diagonal(p0_diag) }
     }
 
-    /// Predict over `dt` with dynamics `f` and continuous diagonal noise PSD `q`: the state now,
-    /// the covariance accumulated (transition Phi = I + F dt per step, first order) until
-    /// [`Ekf::flush`].
-    pub fn predict(&mut self, f: &ErrorDynamics<N>, q: &SVector<f64, N>, dt: f64) {
-        self.x += f.mul_vec(&self.x) * dt;
-        self.phi += f.mul(&self.phi) * dt;
-        self.q_sum += q * dt;
-        self.pending = true;
-    }
-
-    /// Apply the accumulated prediction to the covariance: P = Phi (P + Q/2) Phi^T + Q/2, the
-    /// trapezoidal integral of the process noise over the interval.
-    pub fn flush(&mut self) {
-        if !self.pending {
+    /// Predict over an interval `t` with dynamics `f` held over it and continuous diagonal noise
+    /// PSD `q`: x = Phi x, P = Phi (P + Q/2) Phi^T + Q/2 with Q = q t (the trapezoidal integral
+    /// of the process noise), Phi from [`Transition::of`].
+    pub fn propagate(&mut self, f: &ErrorDynamics<N>, q: &SVector<f64, N>, t: f64) {
+        if t.is_nan() || t <= 0.0 {
             return;
         }
-        let half_q = SMatrix::<f64, N, N>::from_diagonal(&(self.q_sum * 0.5));
-        self.p = self.phi * (self.p + half_q) * self.phi.transpose() + half_q;
+        let phi = Transition::of(f, t);
+        self.x = phi.apply(&self.x);
+        let half_q = q * (0.5 * t);
+        for i in 0..N {
+            self.p[(i, i)] += half_q[i];
+        }
+        phi.sandwich_in_place(&mut self.p);
+        for i in 0..N {
+            self.p[(i, i)] += half_q[i];
+        }
         self.symmetrize();
-        self.phi = SMatrix::identity();
-        self.q_sum = SVector::zeros();
-        self.pending = false;
     }
 
     /// Fuse one scalar measurement (Joseph form, O(N^2)); `gate` in sigmas, 0 disables it.
     pub fn update(&mut self, obs: &ScalarObs<N>, gate: f64) -> UpdateOutcome {
-        self.flush();
-        let ph = self.p * obs.h;
+        let ph = sparse_product(&self.p, &obs.h);
         let s = obs.h.dot(&ph) + obs.r;
         let nu = obs.z - obs.h.dot(&self.x);
         if !(s.is_finite() && s > 0.0 && nu.is_finite() && obs.r >= 0.0) {
@@ -89,20 +76,35 @@ impl<const N: usize> Ekf<N> {
         }
         let k = ph / s;
         self.x += k * nu;
-        // Joseph form: (I - k h^T) P (I - k h^T)^T + r k k^T, evaluated in O(N^2).
-        let a = self.p - k * ph.transpose();
-        let ah = a * obs.h;
-        self.p = a - ah * k.transpose() + k * k.transpose() * obs.r;
-        self.symmetrize();
+        // Joseph form (I - k h^T) P (I - k h^T)^T + r k k^T, expanded for any gain k into
+        // P - k (Ph)^T - (Ph) k^T + (h^T P h + r) k k^T = P + k w^T + w k^T, w = s k / 2 - Ph:
+        // a symmetric rank-two update, O(N^2) in place. Entry (i, j) adds k_i w_j + w_i k_j and
+        // (j, i) the same two products in the other order, so P stays exactly symmetric.
+        let w = k * (0.5 * s) - ph;
+        for j in 0..N {
+            let (kj, wj) = (k[j], w[j]);
+            for i in 0..N {
+                self.p[(i, j)] += k[i] * wj + w[i] * kj;
+            }
+        }
+        for j in 0..N {
+            if self.p[(j, j)] < 0.0 {
+                self.p[(j, j)] = 0.0;
+            }
+        }
         UpdateOutcome::Accepted(normalized)
     }
 
     /// Keep P symmetric and its diagonal non-negative.
     fn symmetrize(&mut self) {
-        self.p = (self.p + self.p.transpose()) * 0.5;
-        for i in 0..N {
-            if self.p[(i, i)] < 0.0 {
-                self.p[(i, i)] = 0.0;
+        for j in 0..N {
+            for i in 0..j {
+                let m = 0.5 * (self.p[(i, j)] + self.p[(j, i)]);
+                self.p[(i, j)] = m;
+                self.p[(j, i)] = m;
+            }
+            if self.p[(j, j)] < 0.0 {
+                self.p[(j, j)] = 0.0;
             }
         }
     }
@@ -115,7 +117,6 @@ impl<const N: usize> Ekf<N> {
     /// Reset state `i` to `value` with variance `var`, removing its correlations (e.g. a new
     /// satellite in a channel).
     pub fn reset_state(&mut self, i: usize, value: f64, var: f64) {
-        self.flush();
         self.x[i] = value;
         for j in 0..N {
             self.p[(i, j)] = 0.0;
@@ -127,7 +128,6 @@ impl<const N: usize> Ekf<N> {
     /// Add `var` to the variance of state `i`, keeping its correlations (the covariance stays
     /// positive definite).
     pub fn inflate(&mut self, i: usize, var: f64) {
-        self.flush();
         if var.is_finite() && var > 0.0 {
             self.p[(i, i)] += var;
         }
@@ -135,10 +135,21 @@ impl<const N: usize> Ekf<N> {
 
     /// True when the state and covariance are finite. Checking the diagonal suffices: an
     /// infinite or NaN off-diagonal term of a covariance spreads into the diagonal at the next
-    /// flush or update, and it is an O(N) check on every step instead of O(N^2).
+    /// propagation or update, and it is an O(N) check on every step instead of O(N^2).
     pub fn is_finite(&self) -> bool {
         self.x.iter().all(|v| v.is_finite()) && (0..N).all(|i| self.p[(i, i)].is_finite())
     }
+}
+
+/// M h, visiting only the non-zero entries of h (a measurement row touches a few states).
+fn sparse_product<const N: usize>(m: &SMatrix<f64, N, N>, h: &SVector<f64, N>) -> SVector<f64, N> {
+    let mut out = SVector::<f64, N>::zeros();
+    for (k, &hk) in h.iter().enumerate() {
+        if hk != 0.0 {
+            out.axpy(hk, &m.column(k), 1.0);
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -174,34 +185,48 @@ mod tests {
     }
 
     #[test]
-    fn accumulated_prediction_equals_step_by_step_propagation() {
-        // A random-walk pair (position driven by velocity) through the sparse F.
+    fn joseph_update_matches_the_full_joseph_form_for_a_correlated_covariance() {
+        let mut f = Ekf::<4>::new(&SVector::from([4.0, 1.0, 9.0, 2.0]));
+        f.p[(0, 2)] = 1.2;
+        f.p[(2, 0)] = 1.2;
+        f.p[(1, 3)] = -0.4;
+        f.p[(3, 1)] = -0.4;
+        let p0 = f.p;
+        let obs = ScalarObs { z: -1.0, h: SVector::from([0.0, 2.0, 1.0, 0.0]), r: 0.5 };
+        assert!(matches!(f.update(&obs, 0.0), UpdateOutcome::Accepted(_)));
+        let s = (obs.h.transpose() * p0 * obs.h)[0] + obs.r;
+        let k = p0 * obs.h / s;
+        let i_kh = SMatrix::<f64, 4, 4>::identity() - k * obs.h.transpose();
+        let joseph = i_kh * p0 * i_kh.transpose() + k * k.transpose() * obs.r;
+        assert!((f.p - joseph).norm() < 1e-13, "{}", (f.p - joseph).norm());
+        assert!((f.x - k * -1.0).norm() < 1e-14);
+        // Exactly symmetric, bit for bit, also after more updates.
+        let other = ScalarObs { z: 0.3, h: SVector::from([0.7, 0.0, -0.2, 1.1]), r: 0.1 };
+        f.update(&other, 0.0);
+        assert_eq!(f.p, f.p.transpose());
+    }
+
+    #[test]
+    fn clock_pair_propagation_is_exact() {
+        // Clock bias driven by a random-walk drift: over t, x_b += t x_d, P_bb grows by
+        // 2 t P_bd + t^2 P_dd + the noise integrals.
         let mut diag = SVector::<f64, 17>::zeros();
-        diag[16] = -0.01;
-        let mut dynf = ErrorDynamics::<17>::new(diag, Some((15, 16, 1.0)));
-        dynf.core[(0, 3)] = 1.0;
+        diag[16] = 0.0;
+        let dynf = ErrorDynamics::<17>::new(diag, Some((15, 16, 1.0)));
         let mut q = SVector::<f64, 17>::zeros();
-        q[3] = 0.01;
+        q[15] = 0.01;
         q[16] = 0.02;
-        let p0 = SVector::<f64, 17>::from_element(1.0);
-        let mut a = Ekf::new(&p0);
-        let mut b = Ekf::new(&p0);
-        let dt = 0.01;
-        for _ in 0..10 {
-            a.predict(&dynf, &q, dt);
-            b.predict(&dynf, &q, dt);
-            b.flush();
-        }
-        a.flush();
-        // The accumulated form differs from per-step propagation only at second order in the
-        // noise integration.
-        assert!((a.p - b.p).norm() < 1e-5, "{}", (a.p - b.p).norm());
-        let phi = SMatrix::<f64, 17, 17>::identity() + dynf.dense() * dt;
-        let mut p = SMatrix::<f64, 17, 17>::from_diagonal(&p0);
-        for _ in 0..10 {
-            p = phi * p * phi.transpose() + SMatrix::from_diagonal(&(q * dt));
-        }
-        assert!((b.p - p).norm() < 1e-4, "{}", (b.p - p).norm());
-        assert!(b.p[(15, 15)] > 1.0 && b.p[(15, 16)] > 0.0, "clock bias grows with the drift");
+        let mut e = Ekf::new(&SVector::<f64, 17>::from_element(1.0));
+        e.x[15] = 100.0;
+        e.x[16] = 3.0;
+        let t = 0.5;
+        e.propagate(&dynf, &q, t);
+        assert!((e.x[15] - 101.5).abs() < 1e-12 && (e.x[16] - 3.0).abs() < 1e-15);
+        // Trapezoid: Phi (P + Q/2) Phi^T + Q/2, Phi = [1 t; 0 1].
+        let (pb, pd) = (1.0 + q[15] * t / 2.0, 1.0 + q[16] * t / 2.0);
+        let expect_bb = pb + t * t * pd + q[15] * t / 2.0;
+        assert!((e.p[(15, 15)] - expect_bb).abs() < 1e-12, "{}", e.p[(15, 15)]);
+        assert!((e.p[(15, 16)] - t * pd).abs() < 1e-12);
+        assert!((e.p[(16, 16)] - (1.0 + q[16] * t)).abs() < 1e-12);
     }
 }

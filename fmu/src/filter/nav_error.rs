@@ -88,7 +88,7 @@ mod tests {
         for _ in 0..steps {
             let s = nom.state;
             let k = nom.step(&ImuIncrement::from_rates(gyro, accel, dt));
-            f.set_ins(&s, &k, 0.0, 0.0);
+            f.set_ins(&crate::filter::Linearization::at(&s, &k), 0.0, 0.0);
             let fphi = f.mul(&phi) * dt;
             phi += fphi + f.mul(&fphi) * (0.5 * dt);
         }

@@ -50,13 +50,34 @@ pub struct Snapshot {
     time: f64,
     nav: Option<Navigator>,
     counters: Counters,
+    /// The outputs in `values` predate the last step: they are written when first read (a host
+    /// that reads outputs every few steps does not pay for the solution at every step).
+    outputs_stale: bool,
 }
 
 impl Snapshot {
     fn fresh() -> Self {
         let values = start_values();
         let counters = Counters::from_values(&values);
-        Snapshot { state: FmiState::Instantiated, values, start_time: 0.0, time: 0.0, nav: None, counters }
+        Snapshot {
+            state: FmiState::Instantiated,
+            values,
+            start_time: 0.0,
+            time: 0.0,
+            nav: None,
+            counters,
+            outputs_stale: false,
+        }
+    }
+
+    /// Write the navigator's current solution into the outputs if they are stale.
+    fn refresh_outputs(&mut self) {
+        if self.outputs_stale {
+            if let Some(nav) = &self.nav {
+                bindings::write_solution(&mut self.values, &nav.solution());
+            }
+            self.outputs_stale = false;
+        }
     }
 }
 
@@ -197,6 +218,7 @@ impl Instance {
         if self.now.state == InitializationMode {
             self.preview_initial_outputs();
         }
+        self.now.refresh_outputs();
         for (k, &r) in vrs.iter().enumerate() {
             let i = self.check_vr(r, ty, what)?;
             out(k, self.now.values[i]);
@@ -275,7 +297,7 @@ impl Instance {
         for e in &report.events {
             self.logger.log(fmi2Status::OK, Category::Events, &format!("t={t}: {e}"));
         }
-        bindings::write_solution(&mut self.now.values, &nav.solution());
+        self.now.outputs_stale = true;
         self.now.time = t + h;
         if report.refused.is_empty() {
             Ok(fmi2Status::OK)
@@ -296,11 +318,14 @@ impl Instance {
         if self.now.state == FmiState::Fatal {
             return Err("fmi2GetFMUstate is not allowed after a fatal error".into());
         }
-        Ok(self.now.clone())
+        let mut s = self.now.clone();
+        s.refresh_outputs();
+        Ok(s)
     }
 
     /// fmi2SerializeFMUstate: the bytes of a saved state.
     pub fn serialize(s: &Snapshot) -> Result<Vec<u8>, String> {
+        debug_assert!(!s.outputs_stale, "snapshots are taken with fresh outputs");
         let mut payload = Vec::with_capacity(8 * (N_VARIABLES + 8));
         payload.push(state_code(s.state));
         for x in [s.start_time, s.time] {
@@ -343,7 +368,7 @@ impl Instance {
         if !tail.is_empty() {
             return Err(bad("trailing bytes"));
         }
-        Ok(Snapshot { state, values, start_time, time, nav, counters })
+        Ok(Snapshot { state, values, start_time, time, nav, counters, outputs_stale: false })
     }
 
     /// fmi2SetFMUstate.

@@ -26,16 +26,26 @@ pub struct LineOfSight {
 /// Rotation about the Earth axis by the angle the Earth turns in `tau` seconds, taking vectors
 /// from ECEF at transmission to ECEF at reception.
 fn earth_rotation(tau: f64) -> Matrix3<f64> {
-    let (s, c) = (OMEGA_IE * tau).sin_cos();
+    let a = OMEGA_IE * tau;
+    // Light times are below 0.1 s (a < 1e-5 rad): there the series is exact to the last bit
+    // (the next terms are below 1e-35) and much cheaper than sin_cos.
+    let (s, c) = if a.abs() < 1e-3 {
+        let a2 = a * a;
+        (a * (1.0 - a2 / 6.0 * (1.0 - a2 / 20.0)), 1.0 - a2 / 2.0 * (1.0 - a2 / 12.0))
+    } else {
+        a.sin_cos()
+    };
     Matrix3::new(c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0)
 }
 
 /// Geometry of `sat` from a receiver at ECEF position `r` with ECEF velocity `v`.
 pub fn line_of_sight(sat: &SatObs, r: &Vector3<f64>, v: &Vector3<f64>) -> LineOfSight {
     let w = Vector3::new(0.0, 0.0, OMEGA_IE);
+    // Fixed-point iteration on the light time: each pass shrinks the error by about
+    // omega |r_sat| / c (6e-6), from some 100 m of Earth rotation to below a micrometre in two.
     let mut tau = (sat.pos - r).norm() / C_LIGHT;
     let mut rot = earth_rotation(tau);
-    for _ in 0..3 {
+    for _ in 0..2 {
         rot = earth_rotation(tau);
         tau = (rot * sat.pos - r).norm() / C_LIGHT;
     }
@@ -73,6 +83,16 @@ mod tests {
             }
         }
         0.5 * (lo + hi) * C_LIGHT
+    }
+
+    #[test]
+    fn earth_rotation_series_matches_sin_cos() {
+        for tau in [0.0, 0.067, -0.09, 0.2, 13.0] {
+            let (s, c) = (OMEGA_IE * tau).sin_cos();
+            let m = earth_rotation(tau);
+            assert!((m[(0, 1)] - s).abs() <= 1e-16 * s.abs().max(1e-300) + 1e-22, "tau {tau}");
+            assert!((m[(0, 0)] - c).abs() <= 2e-16, "tau {tau}");
+        }
     }
 
     #[test]

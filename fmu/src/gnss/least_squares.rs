@@ -51,10 +51,9 @@ pub enum FixError {
 /// Largest PDOP accepted; beyond it the geometry is treated as singular.
 const MAX_PDOP: f64 = 50.0;
 
-/// Elevation (rad) of a line of sight `e` (ECEF) at `pos`.
-fn elevation(e: &Vector3<f64>, pos: &Geodetic) -> f64 {
-    let down = ned_to_ecef_matrix(pos.lat, pos.lon).column(2).into_owned();
-    (-e.dot(&down)).clamp(-1.0, 1.0).asin()
+/// Elevation (rad) of a line of sight `e` (ECEF) for the local down direction `down` (ECEF).
+fn elevation(e: &Vector3<f64>, down: &Vector3<f64>) -> f64 {
+    (-e.dot(down)).clamp(-1.0, 1.0).asin()
 }
 
 /// Solve for the antenna position, velocity and clock from `epoch`. `start` is a first guess of
@@ -76,8 +75,11 @@ pub fn solve(
     let mut geometry = Matrix4::zeros();
     // Rows of the last iteration, their weights and the two variance parts, for the covariance.
     let mut rows = [(Vector4::zeros(), 0.0, 0.0, 0.0); MAX_CHANNELS];
+    // Lines of sight of the last iteration, reused for the velocity.
+    let mut sights = [None; MAX_CHANNELS];
     for iter in 0..20 {
         let pos = ecef_to_geodetic(&r);
+        let down = ned_to_ecef_matrix(pos.lat, pos.lon).column(2).into_owned();
         let apply_mask = known || iter >= 3;
         normal = Matrix4::zeros();
         geometry = Matrix4::zeros();
@@ -87,7 +89,8 @@ pub fn solve(
             used[k] = false;
             let Some(s) = ch else { continue };
             let los = line_of_sight(s, &r, &Vector3::zeros());
-            let el = elevation(&los.e, &pos);
+            sights[k] = Some(los);
+            let el = elevation(&los.e, &down);
             if apply_mask && el < mask {
                 continue;
             }
@@ -112,7 +115,10 @@ pub fn solve(
         }
         r += dx.fixed_rows::<3>(0);
         b += dx[3];
-        if dx.fixed_rows::<3>(0).norm() < 1e-4 && iter >= 3 {
+        // From a known start (the INS) the mask is fixed from the first pass, and the second
+        // pass already moves the fix by micrometres; from the Earth's centre the mask comes in
+        // at the fourth.
+        if dx.fixed_rows::<3>(0).norm() < 1e-4 && (known || iter >= 3) {
             converged = true;
             break;
         }
@@ -148,8 +154,9 @@ pub fn solve(
     let mut nv = Matrix4::zeros();
     let mut rv = Vector4::zeros();
     for (k, ch) in epoch.channels.iter().enumerate() {
-        let (true, Some(s)) = (used[k], ch) else { continue };
-        let los = line_of_sight(s, &r, &Vector3::zeros());
+        let (true, Some(s), Some(los)) = (used[k], ch, sights[k]) else { continue };
+        // The line of sight of the last pass: the fix moved by < 0.1 mm since, which turns it
+        // by < 1e-11 rad.
         let w = 1.0 / model.rate.max(1e-6).powi(2);
         let g = Vector4::new(-los.e.x / los.k, -los.e.y / los.k, -los.e.z / los.k, 1.0);
         let y = s.prr - (los.sat_rate - los.e.dot(&w_e.cross(&r))) / los.k;

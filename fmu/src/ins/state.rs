@@ -41,6 +41,7 @@ impl ImuIncrement {
 
     /// True when every component and the interval are finite.
     pub fn is_finite(&self) -> bool {
-        self.dtheta.iter().chain(self.dvel.iter()).all(|x| x.is_finite()) && self.dt.is_finite()
+        let (a, v) = (&self.dtheta, &self.dvel);
+        [a.x, a.y, a.z, v.x, v.y, v.z, self.dt].iter().all(|x| x.is_finite())
     }
 }

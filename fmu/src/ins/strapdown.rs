@@ -16,7 +16,9 @@
 
 use super::state::{ImuIncrement, NavState};
 use crate::attitude::{quat_from_rotvec, skew};
-use crate::earth::{earth_rate_ned, gravity_ned, transport_rate_ned, Geodetic, GravityModel, Radii};
+use crate::earth::{
+    earth_rate_ned_with, gravity_ned_with_sin, transport_rate_ned_with, Geodetic, GravityModel, Radii,
+};
 use nalgebra::{Matrix3, Vector3};
 
 /// Kinematic by-products of one step, which the error-state filter needs.
@@ -26,6 +28,8 @@ pub struct StepKinematics {
     pub f_ned: Vector3<f64>,
     /// Mean angular rate w.r.t. inertial space, body axes (rad/s).
     pub omega_ib_b: Vector3<f64>,
+    /// Body-to-NED attitude matrix at the start of the step.
+    pub c_bn: Matrix3<f64>,
     /// Length of the step (s).
     pub dt: f64,
 }
@@ -63,11 +67,13 @@ impl Strapdown {
     /// Advance the state over one IMU interval. `inc.dt` must be positive and finite.
     pub fn step(&mut self, inc: &ImuIncrement) -> StepKinematics {
         let dt = inc.dt;
+        let inv_dt = 1.0 / dt;
         let s = self.state;
         let (dth, dv) = (inc.dtheta, inc.dvel);
 
         // Previous increments rescaled to this interval's length (equal in the usual case).
         let (pth, pdv) = match self.prev {
+            Some(p) if p.dt == dt => (p.dtheta, p.dvel),
             Some(p) if p.dt > 0.0 => (p.dtheta * (dt / p.dt), p.dvel * (dt / p.dt)),
             _ => (Vector3::zeros(), Vector3::zeros()),
         };
@@ -80,15 +86,17 @@ impl Strapdown {
             }
             None => (s.pos.lat, s.pos.alt, s.v_ned),
         };
-        let radii = Radii::at(lat_m);
-        let w_ie = earth_rate_ned(lat_m);
-        let w_en = transport_rate_ned(lat_m, alt_m, &v_m, &radii);
-        let g = gravity_ned(self.gravity, &Geodetic::new(lat_m, s.pos.lon, alt_m));
+        // One sine and cosine of the latitude serve the radii, the rates and gravity.
+        let (sin_m, cos_m) = lat_m.sin_cos();
+        let radii = Radii::from_sin_lat(sin_m);
+        let w_ie = earth_rate_ned_with(sin_m, cos_m);
+        let w_en = transport_rate_ned_with(sin_m / cos_m, alt_m, &v_m, &radii);
+        let g = gravity_ned_with_sin(self.gravity, &Geodetic::new(lat_m, s.pos.lon, alt_m), sin_m);
         let zeta = (w_ie + w_en) * dt;
 
         // Velocity.
         let rotation = 0.5 * dth.cross(&dv);
-        let sculling = (pth.cross(&dv) + pdv.cross(&dth)) / 12.0;
+        let sculling = (pth.cross(&dv) + pdv.cross(&dth)) * (1.0 / 12.0);
         let c_bn = s.q_nb.to_rotation_matrix().into_inner();
         let dv_f_n = (Matrix3::identity() - 0.5 * skew(&zeta)) * c_bn * (dv + rotation + sculling);
         let dv_g = (g - (2.0 * w_ie + w_en).cross(&v_m)) * dt;
@@ -99,11 +107,19 @@ impl Strapdown {
         let alt_mid = 0.5 * (s.pos.alt + alt_new);
         let lat_new = s.pos.lat + 0.5 * (s.v_ned.x + v_new.x) / (radii.meridian + alt_mid) * dt;
         let lat_mid: f64 = 0.5 * (s.pos.lat + lat_new);
-        let lon_new =
-            s.pos.lon + 0.5 * (s.v_ned.y + v_new.y) / ((radii.transverse + alt_mid) * lat_mid.cos()) * dt;
+        // cos(lat_mid) from cos(lat_m): they differ by the extrapolation error of the midpoint,
+        // at most a step's change of latitude (< 1e-5 rad), where the series through d^3 is
+        // exact to double precision.
+        let d = lat_mid - lat_m;
+        let cos_mid = if d.abs() < 1e-4 {
+            cos_m * (1.0 - 0.5 * d * d) - sin_m * d * (1.0 - d * d * (1.0 / 6.0))
+        } else {
+            lat_mid.cos()
+        };
+        let lon_new = s.pos.lon + 0.5 * (s.v_ned.y + v_new.y) / ((radii.transverse + alt_mid) * cos_mid) * dt;
 
         // Attitude.
-        let phi = dth + pth.cross(&dth) / 12.0;
+        let phi = dth + pth.cross(&dth) * (1.0 / 12.0);
         let q_new = quat_from_rotvec(&-zeta) * s.q_nb * quat_from_rotvec(&phi);
 
         self.state = NavState {
@@ -114,7 +130,7 @@ impl Strapdown {
         self.trend =
             Some(Trend { dlat: lat_new - s.pos.lat, dalt: alt_new - s.pos.alt, dv: v_new - s.v_ned, dt });
         self.prev = Some(*inc);
-        StepKinematics { f_ned: dv_f_n / dt, omega_ib_b: dth / dt, dt }
+        StepKinematics { f_ned: dv_f_n * inv_dt, omega_ib_b: dth * inv_dt, c_bn, dt }
     }
 }
 
@@ -134,6 +150,7 @@ fn wrap_lon(lon: f64) -> f64 {
 mod tests {
     use super::*;
     use crate::attitude::{dcm_from_euler, Euler, Quat};
+    use crate::earth::{earth_rate_ned, gravity_ned};
     use crate::earth::{geodetic_to_ecef, Radii};
 
     /// Exact increments of an IMU at rest on the Earth at `pos` with attitude `e`.

@@ -3,8 +3,10 @@
 use crate::filter::ScalarObs;
 use nalgebra::SVector;
 
-/// Capacity: 12 pseudoranges and 12 pseudorange rates, or a handful of vector measurements.
-const CAPACITY: usize = 24;
+/// Capacity: the scalars of one measurement model, at most a 3-vector (position, velocity,
+/// zero velocity, zero rate; a pseudorange or its rate is one). Kept this small because a list
+/// is built for every model fused, 24 times in a 12-satellite epoch.
+const CAPACITY: usize = 3;
 
 /// Scalar observations of one update.
 #[derive(Clone, Copy, Debug)]

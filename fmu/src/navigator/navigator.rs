@@ -372,8 +372,8 @@ impl Navigator {
             let dp = antenna_offset(&ctx, pos);
             let dv = antenna_velocity(&ctx).1 - v;
             for i in 0..3 {
-                f.ekf.inflate(POS + i, dp[i] * dp[i] + pc[(i, i)]);
-                f.ekf.inflate(VEL + i, dv[i] * dv[i] + vc[(i, i)]);
+                f.inflate(POS + i, dp[i] * dp[i] + pc[(i, i)]);
+                f.inflate(VEL + i, dv[i] * dv[i] + vc[(i, i)]);
             }
             let (again, _) = fuse(f, 0.0);
             t.accepted += again.accepted;
@@ -395,13 +395,16 @@ impl Navigator {
         let Bank::Tight(f) = &mut self.bank else { return false };
         // Channel bookkeeping: a new PRN in a channel starts a fresh bias state; every bias
         // state follows the slant-path growth of the correlated error with its elevation.
-        for k in 0..PR_CHANNELS {
+        let mut elevations = [f64::NAN; MAX_CHANNELS];
+        const _: () = assert!(PR_CHANNELS == MAX_CHANNELS);
+        for (k, el_k) in elevations.iter_mut().enumerate() {
             let Some(sat) = epoch.channels[k] else {
                 self.channel_prn[k] = 0;
                 continue;
             };
             let e = line_of_sight(&sat, &r_ant, &Vector3::zeros()).e;
-            let el = (-e.dot(&down)).asin();
+            let el = (-e.dot(&down)).clamp(-1.0, 1.0).asin();
+            *el_k = el;
             f.set_gauss_markov(
                 PR_BIAS + k,
                 model.correlated_at(el),
@@ -416,20 +419,20 @@ impl Navigator {
             }
             self.clock_ready = true;
         }
-        let (mut total, ranges, mut used) = fuse_channels(f, epoch, &ctx, gate, &s, &r_ant, &down, mask);
+        let (mut total, ranges, mut used) = fuse_channels(f, epoch, &ctx, gate, &s, &elevations, mask);
         let recovered = self.gate_streak.observe(&ranges);
         if recovered {
             // Widen position, velocity and clock by the spread and the common part of the
             // innovations (a receiver clock jump moves every pseudorange alike).
             let (common, spread) = innovation_stats(f, epoch, &ctx, &s, false);
             let (common_rate, spread_rate) = innovation_stats(f, epoch, &ctx, &s, true);
-            f.ekf.inflate(CLOCK_BIAS, common * common + spread * spread);
-            f.ekf.inflate(CLOCK_DRIFT, common_rate * common_rate + spread_rate * spread_rate);
+            f.inflate(CLOCK_BIAS, common * common + spread * spread);
+            f.inflate(CLOCK_DRIFT, common_rate * common_rate + spread_rate * spread_rate);
             for i in 0..3 {
-                f.ekf.inflate(POS + i, spread * spread);
-                f.ekf.inflate(VEL + i, spread_rate * spread_rate);
+                f.inflate(POS + i, spread * spread);
+                f.inflate(VEL + i, spread_rate * spread_rate);
             }
-            let (again, _, n) = fuse_channels(f, epoch, &ctx, 0.0, &s, &r_ant, &down, mask);
+            let (again, _, n) = fuse_channels(f, epoch, &ctx, 0.0, &s, &elevations, mask);
             total.accepted += again.accepted;
             used = n;
         }
@@ -463,10 +466,7 @@ impl Navigator {
     /// Closed loop: move the estimated INS and sensor errors into the strapdown and the bias
     /// corrections, and zero them in the filter.
     fn feed_back(&mut self) {
-        let (nav, ba, bg) = self.bank.take_ins_error();
-        if nav.iter().chain(ba.iter()).chain(bg.iter()).all(|v| *v == 0.0) {
-            return;
-        }
+        let Some((nav, ba, bg)) = self.bank.take_ins_error() else { return };
         self.ins.state = correct(&self.ins.state, &nav);
         self.accel_bias -= ba;
         self.gyro_bias -= bg;
@@ -488,7 +488,10 @@ impl Navigator {
             Status::Coasting
         };
         let clock = match &self.bank {
-            Bank::Tight(f) if self.clock_ready => [f.ekf.x[CLOCK_BIAS], f.ekf.x[CLOCK_DRIFT]],
+            Bank::Tight(f) if self.clock_ready => {
+                let x = f.state_now();
+                [x[CLOCK_BIAS], x[CLOCK_DRIFT]]
+            }
             _ => [0.0, 0.0],
         };
         Solution {
@@ -513,17 +516,16 @@ impl Navigator {
     }
 }
 
-/// Pseudorange and pseudorange-rate updates of every channel above the mask; the tally of all,
-/// that of the pseudoranges alone, and the number of satellites with an accepted measurement.
-#[allow(clippy::too_many_arguments)]
+/// Pseudorange and pseudorange-rate updates of every channel whose elevation (rad, by channel)
+/// is above the mask; the tally of all, that of the pseudoranges alone, and the number of
+/// satellites with an accepted measurement.
 fn fuse_channels(
     f: &mut Filter<TIGHT_N>,
     epoch: &RawEpoch,
     ctx: &NavContext,
     gate: f64,
     s: &super::config::SensorModel,
-    r_ant: &Vector3<f64>,
-    down: &Vector3<f64>,
+    elevations: &[f64; MAX_CHANNELS],
     mask: f64,
 ) -> (Tally, Tally, i32) {
     let mut total = Tally::default();
@@ -531,8 +533,7 @@ fn fuse_channels(
     let mut used = 0;
     for (k, ch) in epoch.channels.iter().enumerate() {
         let Some(sat) = ch else { continue };
-        let e = line_of_sight(sat, r_ant, &Vector3::zeros()).e;
-        if (-e.dot(down)).asin() < mask {
+        if elevations[k].is_nan() || elevations[k] < mask {
             continue;
         }
         let a = f.fuse(&Pseudorange { sat: *sat, channel: k, sd: s.pr_sd }, ctx, gate);
@@ -567,7 +568,7 @@ fn innovation_stats(
         } else {
             Pseudorange { sat: *sat, channel: k, sd: s.pr_sd }.observe(ctx, &mut obs);
         }
-        let first = obs.iter().next().map(|o| o.z - o.h.dot(&f.ekf.x));
+        let first = obs.iter().next().map(|o| o.z - o.h.dot(&f.ekf().x));
         if let Some(v) = first {
             nu[n] = v;
             n += 1;
@@ -630,8 +631,8 @@ fn init_clock(
             (b / n, d / n, vb * 3.0, vd * 3.0)
         }
     };
-    f.ekf.reset_state(CLOCK_BIAS, bias, var_b);
-    f.ekf.reset_state(CLOCK_DRIFT, drift, var_d);
+    f.reset_state(CLOCK_BIAS, bias, var_b);
+    f.reset_state(CLOCK_DRIFT, drift, var_d);
     true
 }
 
@@ -653,12 +654,14 @@ fn check_imu(imu: &ImuIncrement) -> Result<(), String> {
     if !imu.is_finite() {
         return Err("non-finite IMU sample".into());
     }
-    let w = imu.dtheta.norm() / imu.dt;
-    if w > MAX_ANGULAR_RATE {
+    // Squared norms against squared limits: no root or division on the usual path.
+    let (w_max, f_max) = (MAX_ANGULAR_RATE * imu.dt, MAX_SPECIFIC_FORCE * imu.dt);
+    if imu.dtheta.norm_squared() > w_max * w_max {
+        let w = imu.dtheta.norm() / imu.dt;
         return Err(format!("angular rate {w:.3e} rad/s exceeds {MAX_ANGULAR_RATE} rad/s"));
     }
-    let f = imu.dvel.norm() / imu.dt;
-    if f > MAX_SPECIFIC_FORCE {
+    if imu.dvel.norm_squared() > f_max * f_max {
+        let f = imu.dvel.norm() / imu.dt;
         return Err(format!("specific force {f:.3e} m/s^2 exceeds {MAX_SPECIFIC_FORCE} m/s^2"));
     }
     Ok(())

@@ -1,0 +1,231 @@
+//! The transition matrix Phi of one covariance interval of length T with F held at its mean,
+//! in F's block structure: the navigation rows of the INS block to second order,
+//! I + F T + (F T)^2 / 2, the sensor-bias rows and the Gauss-Markov tail (diagonal plus one
+//! coupling) exactly. Phi is block diagonal (no tail state drives an INS error) and its bias
+//! rows are diagonal, so P -> Phi P Phi^T costs 2 x 9 x 15 x N instead of 2 N^3.
+
+use super::dynamics::ErrorDynamics;
+use super::layout::{BA, CORE};
+use nalgebra::{SMatrix, SVector};
+
+/// The tail of Phi: exp(a_i T) on the diagonal and the one coupled entry (row, column, value).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tail<const N: usize> {
+    /// Phi[i, i] for i >= 15 (unused below).
+    pub diag: SVector<f64, N>,
+    /// Phi[r, c] of the coupling.
+    pub coupling: Option<(usize, usize, f64)>,
+}
+
+impl<const N: usize> Tail<N> {
+    /// The exact tail transition of `f` over `t`: for dx_r = a_r x_r + k x_c, dx_c = a_c x_c,
+    /// Phi_rc = k (exp(a_r t) - exp(a_c t)) / (a_r - a_c), or k t exp(a t) when the rates agree.
+    pub fn of(f: &ErrorDynamics<N>, t: f64) -> Self {
+        let diag = SVector::<f64, N>::from_fn(|i, _| if i >= CORE { (f.diag[i] * t).exp() } else { 0.0 });
+        let coupling = f.coupling.map(|(r, c, k)| {
+            let (ar, ac) = (f.diag[r], f.diag[c]);
+            let phi = if ((ar - ac) * t).abs() < 1e-6 {
+                k * t * (0.5 * (ar + ac) * t).exp()
+            } else {
+                k * (diag[r] - diag[c]) / (ar - ac)
+            };
+            (r, c, phi)
+        });
+        Tail { diag, coupling }
+    }
+
+    /// The tail rows of Phi x, written into `out` (whose core rows are left alone).
+    fn apply(&self, x: &SVector<f64, N>, out: &mut SVector<f64, N>) {
+        for i in CORE..N {
+            out[i] = self.diag[i] * x[i];
+        }
+        if let Some((r, c, phi)) = self.coupling {
+            out[r] += phi * x[c];
+        }
+    }
+}
+
+/// Rows of the navigation errors (position, velocity, attitude): the dense part of Phi's INS
+/// block. The sensor-bias rows of F are diagonal (Gauss-Markov), so theirs are too.
+const NAV: usize = BA;
+
+/// Phi of one interval.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transition<const N: usize> {
+    /// The navigation rows of the INS block, (I + S + S^2 / 2)[0..9, 0..15] with S = F_c T.
+    pub nav: SMatrix<f64, NAV, CORE>,
+    /// The sensor-bias rows' diagonal, exp(a T) (exact).
+    pub bias: SVector<f64, 6>,
+    /// The Gauss-Markov tail.
+    pub tail: Tail<N>,
+}
+
+impl<const N: usize> Transition<N> {
+    /// Phi of `f` held over `t`.
+    pub fn of(f: &ErrorDynamics<N>, t: f64) -> Self {
+        debug_assert!(
+            (NAV..CORE).all(|i| (0..CORE).all(|j| i == j || f.core[(i, j)] == 0.0)),
+            "the sensor-bias rows of F must be diagonal"
+        );
+        // S = [S_n; diag(s_b)] with S_n the navigation rows: (S^2)_n = S_n[:, nav] S_n +
+        // S_n[:, bias] diag(s_b).
+        let s_nav: SMatrix<f64, NAV, CORE> = f.core.fixed_rows::<NAV>(0) * t;
+        let bias_rate = SVector::<f64, 6>::from_fn(|i, _| f.core[(NAV + i, NAV + i)] * t);
+        let mut s2 = s_nav.fixed_columns::<NAV>(0) * s_nav;
+        for j in 0..6 {
+            let scaled = s_nav.column(NAV + j) * bias_rate[j];
+            let mut c = s2.column_mut(NAV + j);
+            c += scaled;
+        }
+        let mut nav = s_nav + s2 * 0.5;
+        for i in 0..NAV {
+            nav[(i, i)] += 1.0;
+        }
+        Transition { nav, bias: bias_rate.map(f64::exp), tail: Tail::of(f, t) }
+    }
+
+    /// Phi x, written into `out`.
+    fn apply_into(&self, x: &SVector<f64, N>, out: &mut SVector<f64, N>) {
+        out.fixed_rows_mut::<NAV>(0).copy_from(&(self.nav * x.fixed_rows::<CORE>(0)));
+        for i in 0..6 {
+            out[NAV + i] = self.bias[i] * x[NAV + i];
+        }
+        self.tail.apply(x, out);
+    }
+
+    /// Phi x.
+    pub fn apply(&self, x: &SVector<f64, N>) -> SVector<f64, N> {
+        let mut out = SVector::<f64, N>::zeros();
+        self.apply_into(x, &mut out);
+        out
+    }
+
+    /// m <- Phi m, column by column on the column-major storage (plain loops over fixed
+    /// lengths, which the compiler unrolls and vectorizes; nalgebra's generic small
+    /// matrix-vector product was three times slower here).
+    fn apply_rows(&self, m: &mut SMatrix<f64, N, N>) {
+        let nav: [[f64; NAV]; CORE] = std::array::from_fn(|k| std::array::from_fn(|i| self.nav[(i, k)]));
+        for col in m.as_mut_slice().chunks_exact_mut(N) {
+            let mut y = [0.0; NAV];
+            for (k, nav_k) in nav.iter().enumerate() {
+                let xk = col[k];
+                for i in 0..NAV {
+                    y[i] += nav_k[i] * xk;
+                }
+            }
+            for (v, b) in col[NAV..CORE].iter_mut().zip(self.bias.iter()) {
+                *v *= b;
+            }
+            let coupled = self.tail.coupling.map(|(r, c, phi)| (r, phi * col[c]));
+            for (v, d) in col[CORE..].iter_mut().zip(&self.tail.diag.as_slice()[CORE..]) {
+                *v *= d;
+            }
+            if let Some((r, add)) = coupled {
+                col[r] += add;
+            }
+            col[..NAV].copy_from_slice(&y);
+        }
+    }
+
+    /// a <- Phi a Phi^T for a symmetric `a`, as Phi (Phi a)^T since (Phi a)^T = a Phi^T.
+    pub fn sandwich_in_place(&self, a: &mut SMatrix<f64, N, N>) {
+        self.apply_rows(a);
+        a.transpose_mut();
+        self.apply_rows(a);
+    }
+}
+
+/// Phi x over `t` without forming Phi: x + S x + S (S x) / 2 on the navigation rows, the bias
+/// rows and the tail exact.
+pub fn propagate_state<const N: usize>(f: &ErrorDynamics<N>, x: &SVector<f64, N>, t: f64) -> SVector<f64, N> {
+    let mut out = SVector::<f64, N>::zeros();
+    let xc = x.fixed_rows::<CORE>(0);
+    let sx = f.core * xc * t;
+    let ssx = f.core * sx * t;
+    out.fixed_rows_mut::<CORE>(0).copy_from(&(xc + sx + ssx * 0.5));
+    // The bias rows exactly, as in [`Transition`].
+    for i in NAV..CORE {
+        out[i] = (f.core[(i, i)] * t).exp() * x[i];
+    }
+    Tail::of(f, t).apply(x, &mut out);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Dense exp(F t) by a long Taylor series (F small here).
+    fn expm<const N: usize>(f: &SMatrix<f64, N, N>, t: f64) -> SMatrix<f64, N, N> {
+        let mut sum = SMatrix::<f64, N, N>::identity();
+        let mut term = SMatrix::<f64, N, N>::identity();
+        for k in 1..30 {
+            term = term * f * (t / k as f64);
+            sum += term;
+        }
+        sum
+    }
+
+    /// 18 states: a made-up dense-ish INS block, Gauss-Markov tail and one coupling.
+    fn dynamics() -> ErrorDynamics<18> {
+        let mut diag = SVector::<f64, 18>::zeros();
+        diag[15] = -0.2;
+        diag[16] = -0.05;
+        diag[17] = -1.0 / 600.0;
+        let mut f = ErrorDynamics::new(diag, Some((15, 16, 1.5)));
+        for i in 0..NAV {
+            for j in 0..CORE {
+                f.core[(i, j)] = (((3 * i + 7 * j) % 11) as f64 - 5.0) * 1e-3;
+            }
+        }
+        // Sensor biases: Gauss-Markov, diagonal as the INS error model has them.
+        for i in NAV..CORE {
+            f.core[(i, i)] = -1.0 / (20.0 + i as f64);
+        }
+        f
+    }
+
+    #[test]
+    fn tail_is_exact_and_core_is_second_order() {
+        let f = dynamics();
+        let dense = f.dense();
+        for t in [0.01, 0.1, 1.0] {
+            let exact = expm(&dense, t);
+            let phi = Transition::of(&f, t);
+            let mut full = SMatrix::<f64, 18, 18>::zeros();
+            for j in 0..18 {
+                let mut e = SVector::<f64, 18>::zeros();
+                e[j] = 1.0;
+                full.set_column(j, &phi.apply(&e));
+            }
+            let tail_err = (full.fixed_view::<3, 3>(15, 15) - exact.fixed_view::<3, 3>(15, 15)).norm();
+            assert!(tail_err < 1e-13, "t={t}: tail {tail_err}");
+            // Third-order remainder: |F t|^3 / 6.
+            let bound = (dense.fixed_view::<CORE, CORE>(0, 0).norm() * t).powi(3) / 6.0 * 2.0;
+            let core_err = (full - exact).norm();
+            assert!(core_err < bound + 1e-15, "t={t}: core {core_err} vs {bound}");
+            // Block diagonal: nothing couples the INS block and the tail.
+            assert_eq!(full.fixed_view::<CORE, 3>(0, 15).norm(), 0.0);
+        }
+    }
+
+    #[test]
+    fn sandwich_and_state_match_dense_products() {
+        let f = dynamics();
+        let t = 0.1;
+        let phi = Transition::of(&f, t);
+        let mut dense_phi = SMatrix::<f64, 18, 18>::identity();
+        for j in 0..18 {
+            let mut e = SVector::<f64, 18>::zeros();
+            e[j] = 1.0;
+            dense_phi.set_column(j, &phi.apply(&e));
+        }
+        let a = SMatrix::<f64, 18, 18>::from_fn(|i, j| if i == j { 2.0 } else { 0.1 / (1 + i + j) as f64 });
+        let expect = dense_phi * a * dense_phi.transpose();
+        let mut b = a;
+        phi.sandwich_in_place(&mut b);
+        assert!((b - expect).norm() < 1e-12 * expect.norm());
+        let x = SVector::<f64, 18>::from_fn(|i, _| (i as f64 - 7.0) * 0.3);
+        assert!((propagate_state(&f, &x, t) - dense_phi * x).norm() < 1e-13 * x.norm());
+    }
+}
