@@ -9,6 +9,10 @@
   the difference is what the FMU's step itself costs.
 * The wall time of the whole paper study (`harness.study.run_study`), JSBSim flight included:
   run in a fresh process with `GPSINS_CACHE` pointing at an empty folder.
+* Scaling: the wall time of one loosely coupled run over a quarter, a half and all of the
+  route, and of Monte Carlo campaigns (`harness.montecarlo`, loosely coupled, 2 workers) of
+  2, 4 and 8 runs, each with its cost per step or per run, which stays flat when the cost grows
+  linearly.
 
 Per-step figures are the slope between a run over the whole route and a short run, so the fixed
 costs (FMU extraction, instantiation, input preparation) drop out; each is the median of
@@ -64,6 +68,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     p.add_argument("--level", default="low", help="Table II error level of the inputs")
     p.add_argument("--no-study", action="store_true", help="skip the paper study's wall time")
     p.add_argument("--study-repeat", type=int, default=1, help="runs of the whole study")
+    p.add_argument(
+        "--no-scaling", action="store_true", help="skip the flight-length and run-count scaling"
+    )
     p.add_argument("--json", default=None, help="also write the figures to this file")
     p.set_defaults(func=main)
     return p
@@ -96,6 +103,8 @@ def main(args: argparse.Namespace) -> int:
         each = [round(w, 1) for w in walls]
         print(f"\nwhole paper study (JSBSim flight included): {wall:.1f} s wall (runs: {each} s);")
         print(f"budget {BUDGET_STUDY_S:g} s: {verdict}")
+    if not args.no_scaling:
+        figures["scaling"] = scaling_figures(fmu, args.level)
     if args.json:
         Path(args.json).write_text(json.dumps(figures, indent=2) + "\n")
         print(f"\nwrote {args.json}")
@@ -227,6 +236,48 @@ def step_figures(
         c: {"median": statistics.median(r), "min": min(r), "runs": r, "steps": n}
         for c, r in runs.items()
     }
+
+
+#: Flight fractions and campaign sizes of the scaling table.
+FLIGHT_FRACTIONS = (0.25, 0.5, 1.0)
+CAMPAIGN_RUNS = (2, 4, 8)
+
+
+def scaling_figures(fmu: Path, level: str) -> dict[str, list[dict[str, float]]]:
+    """Wall time against flight length (one LC run) and against the number of Monte Carlo
+    runs (LC, 2 workers); print both tables."""
+    from harness.montecarlo.campaign import run_campaign
+    from harness.montecarlo.config import CampaignConfig
+    from harness.study.aided import MODES
+
+    _, inputs, params = study_case(level)
+    p = {**params, "mode": MODES["LC"]}
+    flights = []
+    for frac in FLIGHT_FRACTIONS:
+        n = int(inputs.n_steps * frac)
+        wall = _wall(fmu, p, head(inputs, n))
+        flights.append({"steps": n, "seconds_flown": n * inputs.dt, "wall_s": wall})
+    rows = [
+        [f"{f['seconds_flown']:.0f} s", str(f["steps"]), f"{f['wall_s']:.2f}"]
+        + [f"{1e6 * f['wall_s'] / f['steps']:.2f}"]
+        for f in flights
+    ]
+    print("\nflight length (one loosely coupled run through FMPy, fixed costs included)")
+    _table(["flown", "steps", "wall s", "us/step"], rows)
+    campaigns = []
+    with tempfile.TemporaryDirectory(prefix="gpsins-scaling-") as tmp:
+        for runs in CAMPAIGN_RUNS:
+            config = CampaignConfig(runs=runs, modes=("LC",))
+            out = Path(tmp) / f"runs{runs}"
+            result = run_campaign(config, fmu, out, workers=2, progress=False)
+            timing = result.summary["timing"]
+            campaigns.append({"runs": runs, "wall_s": timing["wall_s"]})
+    rows = [
+        [str(c["runs"]), f"{c['wall_s']:.1f}", f"{c['wall_s'] / c['runs']:.2f}"] for c in campaigns
+    ]
+    print("\nMonte Carlo campaign (loosely coupled, 2 workers; cluster start-up excluded)")
+    _table(["runs", "wall s", "s/run"], rows)
+    return {"flight_length": flights, "campaign_runs": campaigns}
 
 
 def study_wall_s(fmu: Path) -> float:

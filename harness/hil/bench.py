@@ -114,11 +114,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--rt-priority", type=int, help="SCHED_FIFO priority of the real-time runs")
     p.add_argument("--lock-memory", action="store_true", help="mlockall in the real-time runs")
     p.add_argument("--spin-us", type=int, help="spin margin before each release")
+    p.add_argument(
+        "--busy-wait", action="store_true", help="spin between real-time steps instead of sleeping"
+    )
     a = p.parse_args(argv)
     rt: tuple[str, ...] = ()
     if a.rt_priority is not None:
         rt += ("--rt-priority", str(a.rt_priority))
     if a.lock_memory:
         rt += ("--lock-memory",)
+    if a.busy_wait:
+        rt += ("--busy-wait",)
     print(json.dumps(run(a.fmu, a.seconds, a.repeats, rt, a.spin_us), indent=2))
     return 0

@@ -12,7 +12,7 @@ pub const USAGE: &str = "\
 gpsins-hil: run an FMI 2.0 co-simulation FMU on a real-time loop, without Python
 
 USAGE:
-  gpsins-hil replay --fmu F --input LOG --output OUT [--realtime] [--spin-us N]
+  gpsins-hil replay --fmu F --input LOG --output OUT [--realtime] [--spin-us N] [--busy-wait]
                     [--param name=value ...] [--outputs name,name,...] [--changed-only]
                     [RT] [--log]
   gpsins-hil udp --fmu F --listen ADDR --send ADDR [--param name=value ...]
@@ -24,7 +24,9 @@ replay   steps the FMU through a recorded sensor log (CSV: `time`, optional `ste
          step) and writes the outputs as CSV (`time` then the outputs, every bit preserved).
          --realtime paces the steps to wall-clock time at the log's rate (absolute deadlines,
          sleep, then spin for the last --spin-us microseconds, default 200, at most half a
-         step) and counts deadline misses. --outputs picks the variables written (default:
+         step) and counts deadline misses. --busy-wait never sleeps between steps: on a
+         virtual machine a sleeping vCPU can wake a millisecond late; spinning keeps it
+         running (with --rt-priority it needs RT throttling off, sched_rt_runtime_us = -1). --outputs picks the variables written (default:
          every output). --changed-only sets only the inputs that changed since the previous
          row (by default every input is set at every step).
 udp      receives sensor packets (version 1, see the crate documentation), steps the FMU once
@@ -58,6 +60,8 @@ pub struct ReplayArgs {
     pub outputs: Option<Vec<String>>,
     /// Set only the inputs that changed.
     pub changed_only: bool,
+    /// With `realtime`: spin between steps instead of sleeping.
+    pub busy_wait: bool,
     /// Real-time scheduling and memory locking.
     pub rt: RtSettings,
     /// FMU debug logging.
@@ -180,7 +184,7 @@ pub fn parse(args: &[String]) -> Result<Command> {
         "replay" => {
             let o = options(
                 rest,
-                &["--realtime", "--log", "--lock-memory", "--changed-only"],
+                &["--realtime", "--log", "--lock-memory", "--changed-only", "--busy-wait"],
                 &["--fmu", "--input", "--output", "--spin-us", "--param", "--outputs", "--rt-priority"],
             )?;
             let spin_us = match single(&o, "--spin-us")? {
@@ -205,6 +209,7 @@ pub fn parse(args: &[String]) -> Result<Command> {
                 params: params(&o)?,
                 outputs,
                 changed_only: flag(&o, "--changed-only"),
+                busy_wait: flag(&o, "--busy-wait"),
                 rt: rt(&o)?,
                 log: flag(&o, "--log"),
             }))
@@ -267,11 +272,14 @@ mod tests {
         .unwrap();
         let Command::Replay(r) = c else { panic!("{c:?}") };
         assert_eq!((r.fmu, r.input, r.output), ("a.fmu".into(), "in.csv".into(), "out.csv".into()));
-        assert!(r.realtime && !r.log);
+        assert!(r.realtime && !r.log && !r.busy_wait);
         assert_eq!(r.spin, Duration::from_micros(50));
         assert_eq!(r.params[1], Param { name: "gate_sigma".into(), value: "5".into() });
         assert_eq!(r.outputs.unwrap(), ["nav_lat", "nav_lon"]);
         assert_eq!(r.rt, RtSettings { fifo_priority: Some(80), lock_memory: true });
+        let c = parse(&args("replay --fmu a --input b --output c --realtime --busy-wait")).unwrap();
+        let Command::Replay(r) = c else { panic!("{c:?}") };
+        assert!(r.busy_wait);
     }
 
     #[test]

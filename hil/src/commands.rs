@@ -29,11 +29,25 @@ pub fn run_replay(a: &ReplayArgs) -> Result<String> {
         params: a.params.clone(),
         changed_only: a.changed_only,
         logging_on: a.log,
+        busy_wait: a.busy_wait,
     };
+    if a.busy_wait && a.rt.fifo_priority.is_some() && !rt_throttling_off() {
+        return Err(crate::error::Error::Usage(
+            "--busy-wait with --rt-priority: a SCHED_FIFO thread that never sleeps is stopped by the \
+             kernel's RT throttling (50 ms in every second by default); turn it off first \
+             (echo -1 > /proc/sys/kernel/sched_rt_runtime_us) or busy-wait without --rt-priority"
+                .into(),
+        ));
+    }
     a.rt.apply()?;
     let summary = replay(&fmu, &log, &mut out, &opts)?;
     out.write_csv(BufWriter::with_capacity(1 << 20, file)).map_err(io_at(&a.output))?;
     Ok(crate::summary::replay_json(&summary, a.realtime, current_fifo_priority()))
+}
+
+/// True when the kernel does not throttle real-time threads (`sched_rt_runtime_us` is -1).
+fn rt_throttling_off() -> bool {
+    std::fs::read_to_string("/proc/sys/kernel/sched_rt_runtime_us").is_ok_and(|s| s.trim() == "-1")
 }
 
 /// `udp`: run the bridge; announces the bound address on stderr; returns the summary line.

@@ -7,7 +7,7 @@
 //! buffer) and reads the clock: no allocation, no I/O.
 //!
 //! With `realtime`, each release sleeps until `spin` (at most half the step) before it and
-//! spins the rest (see [`crate::timing`]).
+//! spins the rest, or with `busy_wait` spins all of it (see [`crate::timing`]).
 //!
 //! Latency of a step is measured from its release (the instant the loop began it; with
 //! `realtime`, its deadline-paced release time) to the instant its outputs are read. In
@@ -21,6 +21,9 @@ use crate::output::OutputBuffer;
 use crate::sensor_log::SensorLog;
 use crate::timing::{Latencies, LatencySummary, Pacer};
 use std::time::{Duration, Instant};
+
+/// A spin margin longer than any wait: never sleep.
+const BUSY_WAIT: Duration = Duration::from_secs(3600);
 
 /// How to replay.
 #[derive(Clone, Debug, Default)]
@@ -36,6 +39,8 @@ pub struct ReplayOptions {
     pub changed_only: bool,
     /// Turn on the FMU's debug logging.
     pub logging_on: bool,
+    /// With `realtime`: spin the whole wait instead of sleeping (see [`crate::timing`]).
+    pub busy_wait: bool,
 }
 
 /// What a replay measured.
@@ -104,7 +109,8 @@ pub fn replay(
         let (t, h) = (log.time[k], log.step[k]);
         let release = if opts.realtime {
             let due = pacer.at(t - t0);
-            let now = pacer.wait_until(due, pacer.margin(h));
+            let margin = if opts.busy_wait { BUSY_WAIT } else { pacer.margin(h) };
+            let now = pacer.wait_until(due, margin);
             late_max = late_max.max(now - due);
             due
         } else {

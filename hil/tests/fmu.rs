@@ -69,6 +69,41 @@ fn replay_fills_every_row_and_repeats_bit_for_bit() {
     let s = replay(&fmu, &short, &mut out, &rt).unwrap();
     assert!(s.wall_s >= 0.3 && s.wall_s < 1.0, "{}", s.wall_s);
     assert!(s.deadline_misses.is_some() && s.release_late_max_us.is_some());
+    // Busy-waiting keeps the same pace and the same outputs.
+    let busy = ReplayOptions { busy_wait: true, ..rt.clone() };
+    let b = Binding::resolve(fmu.model(), &["nav_alt"], Role::Read, "output").unwrap();
+    let mut spun = OutputBuffer::new(b, 31);
+    let s = replay(&fmu, &short, &mut spun, &busy).unwrap();
+    assert!(s.wall_s >= 0.3 && s.wall_s < 1.0, "{}", s.wall_s);
+    let (mut x, mut y) = (Vec::new(), Vec::new());
+    out.write_csv(&mut x).unwrap();
+    spun.write_csv(&mut y).unwrap();
+    assert_eq!(x, y);
+}
+
+#[test]
+fn busy_wait_under_sched_fifo_needs_rt_throttling_off() {
+    let throttled = std::fs::read_to_string("/proc/sys/kernel/sched_rt_runtime_us")
+        .map(|s| s.trim() != "-1")
+        .unwrap_or(true);
+    if !throttled {
+        return; // nothing to refuse on this machine
+    }
+    let dir = std::env::temp_dir().join(format!("gpsins-hil-busy-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let input = dir.join("rest.csv");
+    std::fs::write(&input, resting_log(5, 0.01)).unwrap();
+    let line = format!(
+        "replay --fmu {} --input {} --output {} --realtime --busy-wait --rt-priority 10",
+        fmu_path().display(),
+        input.display(),
+        dir.join("out.csv").display()
+    );
+    let argv: Vec<String> = line.split_whitespace().map(String::from).collect();
+    let gpsins_hil::cli::Command::Replay(args) = gpsins_hil::cli::parse(&argv).unwrap() else { panic!() };
+    let e = gpsins_hil::commands::run_replay(&args).unwrap_err();
+    assert!(e.to_string().contains("sched_rt_runtime_us"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

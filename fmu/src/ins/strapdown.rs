@@ -15,7 +15,7 @@
 //! step rather than stored history, so a filter correction of the state needs no bookkeeping.
 
 use super::state::{ImuIncrement, NavState};
-use crate::attitude::{quat_from_rotvec, skew};
+use crate::attitude::quat_from_rotvec;
 use crate::earth::{
     earth_rate_ned_with, gravity_ned_with_sin, transport_rate_ned_with, Geodetic, GravityModel, Radii,
 };
@@ -98,7 +98,9 @@ impl Strapdown {
         let rotation = 0.5 * dth.cross(&dv);
         let sculling = (pth.cross(&dv) + pdv.cross(&dth)) * (1.0 / 12.0);
         let c_bn = s.q_nb.to_rotation_matrix().into_inner();
-        let dv_f_n = (Matrix3::identity() - 0.5 * skew(&zeta)) * c_bn * (dv + rotation + sculling);
+        // (I - [zeta x] / 2) C_b^n dv_b, as C dv - zeta x (C dv) / 2 (two products, not three).
+        let dv_n = c_bn * (dv + rotation + sculling);
+        let dv_f_n = dv_n - 0.5 * zeta.cross(&dv_n);
         let dv_g = (g - (2.0 * w_ie + w_en).cross(&v_m)) * dt;
         let v_new = s.v_ned + dv_f_n + dv_g;
 
