@@ -12,6 +12,7 @@
 mod scene;
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use fmu_tests::scene::{IMU, STATE};
 use fmu_tests::{Fmu, Instance, OK};
 use scene::{CHANNELS, DT};
 use std::ffi::{c_int, c_uint, c_void};
@@ -69,49 +70,16 @@ impl Api {
     }
 }
 
-/// Outputs the Python harness reads at every step (`harness.cosim.driver.DEFAULT_OUTPUTS`).
-const OUT_REALS: [&str; 35] = [
-    "nav_lat",
-    "nav_lon",
-    "nav_alt",
-    "nav_vn",
-    "nav_ve",
-    "nav_vd",
-    "nav_roll",
-    "nav_pitch",
-    "nav_yaw",
-    "nav_sd_n",
-    "nav_sd_e",
-    "nav_sd_d",
-    "nav_sd_vn",
-    "nav_sd_ve",
-    "nav_sd_vd",
-    "nav_sd_roll",
-    "nav_sd_pitch",
-    "nav_sd_yaw",
-    "nav_gyro_bias_x",
-    "nav_gyro_bias_y",
-    "nav_gyro_bias_z",
-    "nav_accel_bias_x",
-    "nav_accel_bias_y",
-    "nav_accel_bias_z",
-    "nav_clock_bias",
-    "nav_clock_drift",
-    "gnss_lat",
-    "gnss_lon",
-    "gnss_alt",
-    "gnss_vn",
-    "gnss_ve",
-    "gnss_vd",
-    "gnss_pdop",
-    "gnss_hdop",
-    "gnss_vdop",
-];
+/// Outputs the Python harness reads at every step (`harness.cosim.driver.DEFAULT_OUTPUTS`): the
+/// navigation state (the C-ABI tests' list without its last entry, `gnss_pdop`) and the GNSS fix.
+fn out_reals() -> Vec<&'static str> {
+    let gnss = ["gnss_lat", "gnss_lon", "gnss_alt", "gnss_vn", "gnss_ve", "gnss_vd"];
+    let dops = ["gnss_pdop", "gnss_hdop", "gnss_vdop"];
+    STATE[..STATE.len() - 1].iter().chain(&gnss).chain(&dops).copied().collect()
+}
 const OUT_INTS: [&str; 6] =
     ["nav_status", "meas_accepted", "meas_rejected", "imu_refused", "sats_used", "gnss_sats"];
 const OUT_BOOLS: [&str; 1] = ["gnss_valid"];
-const IMU: [&str; 6] =
-    ["imu_dtheta_x", "imu_dtheta_y", "imu_dtheta_z", "imu_dvel_x", "imu_dvel_y", "imu_dvel_z"];
 const CHANNEL_REALS: [&str; 8] = ["pr", "prr", "x", "y", "z", "vx", "vy", "vz"];
 
 /// Value references and buffers of every input and output, in the harness's grouping:
@@ -145,7 +113,7 @@ impl Io {
         }
         let (in_real_vr, in_int_vr, in_bool_vr) = (vrs(&reals), vrs(&ints), vrs(&bools));
         let (out_real_vr, out_int_vr, out_bool_vr) =
-            (vrs(&owned(&OUT_REALS)), vrs(&owned(&OUT_INTS)), vrs(&owned(&OUT_BOOLS)));
+            (vrs(&owned(&out_reals())), vrs(&owned(&OUT_INTS)), vrs(&owned(&OUT_BOOLS)));
         Io {
             in_real: vec![0.0; in_real_vr.len()],
             in_int: vec![0; in_int_vr.len()],

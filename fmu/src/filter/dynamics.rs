@@ -8,7 +8,7 @@
 use super::layout::{ATT, BA, BG, CORE, POS, VEL};
 use crate::attitude::skew;
 use crate::earth::wgs84::OMEGA_IE;
-use crate::earth::Radii;
+use crate::earth::{earth_rate_ned_with, transport_rate_ned_with, Radii};
 use crate::ins::{NavState, StepKinematics};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
@@ -33,6 +33,26 @@ impl Linearization {
     /// The linearization point of one IMU step from `s` with kinematics `k`.
     pub fn at(s: &NavState, k: &StepKinematics) -> Self {
         Linearization { lat: s.pos.lat, alt: s.pos.alt, v_ned: s.v_ned, c_bn: k.c_bn, f_ned: k.f_ned }
+    }
+
+    /// All zero: the start of a sum.
+    pub fn zero() -> Self {
+        Linearization {
+            lat: 0.0,
+            alt: 0.0,
+            v_ned: Vector3::zeros(),
+            c_bn: Matrix3::zeros(),
+            f_ned: Vector3::zeros(),
+        }
+    }
+
+    /// self += w l, field by field (for time-weighted means).
+    pub fn add_scaled(&mut self, l: &Linearization, w: f64) {
+        self.lat += l.lat * w;
+        self.alt += l.alt * w;
+        self.v_ned += l.v_ned * w;
+        self.c_bn += l.c_bn * w;
+        self.f_ned += l.f_ned * w;
     }
 }
 
@@ -84,13 +104,13 @@ impl<const N: usize> ErrorDynamics<N> {
         let lat = l.lat;
         let h = l.alt;
         let v = l.v_ned;
-        let r = Radii::at(lat);
-        let (rm, rn) = (r.meridian + h, r.transverse + h);
         let (sl, cl) = lat.sin_cos();
         let tl = sl / cl;
+        let r = Radii::from_sin_lat(sl);
+        let (rm, rn) = (r.meridian + h, r.transverse + h);
         let c_bn = l.c_bn;
-        let w_ie = nalgebra::Vector3::new(OMEGA_IE * cl, 0.0, -OMEGA_IE * sl);
-        let w_en = nalgebra::Vector3::new(v.y / rn, -v.x / rm, -v.y * tl / rn);
+        let w_ie = earth_rate_ned_with(sl, cl);
+        let w_en = transport_rate_ned_with(tl, h, &v, &r);
         let w_in = w_ie + w_en;
 
         // Partial derivatives of omega_ie and omega_en w.r.t. the position error (NED metres:
@@ -119,7 +139,7 @@ impl<const N: usize> ErrorDynamics<N> {
         f.fixed_view_mut::<3, 3>(POS, VEL).copy_from(&Matrix3::identity());
 
         // Velocity error.
-        let g = crate::earth::gravity::normal_gravity(lat, h);
+        let g = crate::earth::gravity::normal_gravity_with_sin(sl, h);
         let r_geo = (r.meridian * r.transverse).sqrt() + h;
         // -(2 d_omega_ie + d_omega_en) x v = [v x] (2 d_omega_ie + d_omega_en)
         let mut fvr = skew(&v) * (2.0 * dwie_dr + dwen_dr);
@@ -168,20 +188,6 @@ impl<const N: usize> ErrorDynamics<N> {
             for j in 0..N {
                 out[(r, j)] += a * m[(c, j)];
             }
-        }
-        out
-    }
-
-    /// F * x.
-    pub fn mul_vec(&self, x: &SVector<f64, N>) -> SVector<f64, N> {
-        let mut out = SVector::<f64, N>::zeros();
-        let core = self.core * x.fixed_rows::<CORE>(0);
-        out.fixed_rows_mut::<CORE>(0).copy_from(&core);
-        for i in CORE..N {
-            out[i] = self.diag[i] * x[i];
-        }
-        if let Some((r, c, a)) = self.coupling {
-            out[r] += a * x[c];
         }
         out
     }

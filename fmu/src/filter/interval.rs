@@ -8,29 +8,18 @@
 //! specific force, so their time-weighted means give the interval's mean F.
 
 use super::dynamics::Linearization;
-use nalgebra::{Matrix3, Vector3};
 
 /// Time-weighted sums of the linearization points of an interval.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Interval {
     duration: f64,
-    lat: f64,
-    alt: f64,
-    v_ned: Vector3<f64>,
-    c_bn: Matrix3<f64>,
-    f_ned: Vector3<f64>,
+    /// Sum of each step's point times its length.
+    sum: Linearization,
 }
 
 impl Default for Interval {
     fn default() -> Self {
-        Interval {
-            duration: 0.0,
-            lat: 0.0,
-            alt: 0.0,
-            v_ned: Vector3::zeros(),
-            c_bn: Matrix3::zeros(),
-            f_ned: Vector3::zeros(),
-        }
+        Interval { duration: 0.0, sum: Linearization::zero() }
     }
 }
 
@@ -38,11 +27,7 @@ impl Interval {
     /// Add one step of length `dt` linearized at `l`.
     pub fn add(&mut self, l: &Linearization, dt: f64) {
         self.duration += dt;
-        self.lat += l.lat * dt;
-        self.alt += l.alt * dt;
-        self.v_ned += l.v_ned * dt;
-        self.c_bn += l.c_bn * dt;
-        self.f_ned += l.f_ned * dt;
+        self.sum.add_scaled(l, dt);
     }
 
     /// Length of the interval so far (s).
@@ -60,14 +45,9 @@ impl Interval {
         if self.is_empty() {
             return None;
         }
-        let w = 1.0 / self.duration;
-        Some(Linearization {
-            lat: self.lat * w,
-            alt: self.alt * w,
-            v_ned: self.v_ned * w,
-            c_bn: self.c_bn * w,
-            f_ned: self.f_ned * w,
-        })
+        let mut m = Linearization::zero();
+        m.add_scaled(&self.sum, 1.0 / self.duration);
+        Some(m)
     }
 
     /// Start a new interval.
@@ -79,6 +59,7 @@ impl Interval {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::{Matrix3, Vector3};
 
     fn point(x: f64) -> Linearization {
         Linearization {

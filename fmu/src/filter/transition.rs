@@ -8,6 +8,12 @@ use super::dynamics::ErrorDynamics;
 use super::layout::{BA, CORE};
 use nalgebra::{SMatrix, SVector};
 
+/// Rows of the navigation errors (position, velocity, attitude): the dense part of Phi's INS
+/// block. The sensor-bias rows of F are diagonal (Gauss-Markov), so theirs are too.
+const NAV: usize = BA;
+/// Number of sensor-bias rows.
+const BIAS: usize = CORE - NAV;
+
 /// The tail of Phi: exp(a_i T) on the diagonal and the one coupled entry (row, column, value).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tail<const N: usize> {
@@ -34,28 +40,33 @@ impl<const N: usize> Tail<N> {
         Tail { diag, coupling }
     }
 
-    /// The tail rows of Phi x, written into `out` (whose core rows are left alone).
-    fn apply(&self, x: &SVector<f64, N>, out: &mut SVector<f64, N>) {
-        for i in CORE..N {
-            out[i] = self.diag[i] * x[i];
+    /// The tail rows of Phi applied in place to the column `x` (its INS rows are left alone).
+    #[inline(always)]
+    fn apply_in_place(&self, x: &mut [f64; N]) {
+        let coupled = self.coupling.map(|(r, c, phi)| (r, phi * x[c]));
+        for (v, d) in x[CORE..].iter_mut().zip(&self.diag.as_slice()[CORE..]) {
+            *v *= d;
         }
-        if let Some((r, c, phi)) = self.coupling {
-            out[r] += phi * x[c];
+        if let Some((r, add)) = coupled {
+            x[r] += add;
         }
     }
 }
 
-/// Rows of the navigation errors (position, velocity, attitude): the dense part of Phi's INS
-/// block. The sensor-bias rows of F are diagonal (Gauss-Markov), so theirs are too.
-const NAV: usize = BA;
+/// The exact transition of the sensor-bias rows, exp(F_ii T).
+fn bias_diagonal<const N: usize>(f: &ErrorDynamics<N>, t: f64) -> [f64; BIAS] {
+    std::array::from_fn(|i| (f.core[(NAV + i, NAV + i)] * t).exp())
+}
 
 /// Phi of one interval.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Transition<const N: usize> {
-    /// The navigation rows of the INS block, (I + S + S^2 / 2)[0..9, 0..15] with S = F_c T.
-    pub nav: SMatrix<f64, NAV, CORE>,
-    /// The sensor-bias rows' diagonal, exp(a T) (exact).
-    pub bias: SVector<f64, 6>,
+    /// The navigation rows of the INS block, (I + S + S^2 / 2)[0..9, 0..15] with S = F_c T, as
+    /// columns (plain fixed-length arrays, which the compiler unrolls and vectorizes;
+    /// nalgebra's generic small matrix-vector product was three times slower here).
+    pub nav: [[f64; NAV]; CORE],
+    /// The sensor-bias rows' diagonal.
+    pub bias: [f64; BIAS],
     /// The Gauss-Markov tail.
     pub tail: Tail<N>,
 }
@@ -70,10 +81,9 @@ impl<const N: usize> Transition<N> {
         // S = [S_n; diag(s_b)] with S_n the navigation rows: (S^2)_n = S_n[:, nav] S_n +
         // S_n[:, bias] diag(s_b).
         let s_nav: SMatrix<f64, NAV, CORE> = f.core.fixed_rows::<NAV>(0) * t;
-        let bias_rate = SVector::<f64, 6>::from_fn(|i, _| f.core[(NAV + i, NAV + i)] * t);
         let mut s2 = s_nav.fixed_columns::<NAV>(0) * s_nav;
-        for j in 0..6 {
-            let scaled = s_nav.column(NAV + j) * bias_rate[j];
+        for j in 0..BIAS {
+            let scaled = s_nav.column(NAV + j) * (f.core[(NAV + j, NAV + j)] * t);
             let mut c = s2.column_mut(NAV + j);
             c += scaled;
         }
@@ -81,74 +91,67 @@ impl<const N: usize> Transition<N> {
         for i in 0..NAV {
             nav[(i, i)] += 1.0;
         }
-        Transition { nav, bias: bias_rate.map(f64::exp), tail: Tail::of(f, t) }
+        Transition {
+            nav: std::array::from_fn(|k| std::array::from_fn(|i| nav[(i, k)])),
+            bias: bias_diagonal(f, t),
+            tail: Tail::of(f, t),
+        }
     }
 
-    /// Phi x, written into `out`.
-    fn apply_into(&self, x: &SVector<f64, N>, out: &mut SVector<f64, N>) {
-        out.fixed_rows_mut::<NAV>(0).copy_from(&(self.nav * x.fixed_rows::<CORE>(0)));
-        for i in 0..6 {
-            out[NAV + i] = self.bias[i] * x[NAV + i];
+    /// x <- Phi x for one column `x`.
+    #[inline(always)]
+    fn apply_in_place(&self, x: &mut [f64; N]) {
+        let mut y = [0.0; NAV];
+        for (nav_k, xk) in self.nav.iter().zip(&x[..CORE]) {
+            for i in 0..NAV {
+                y[i] += nav_k[i] * xk;
+            }
         }
-        self.tail.apply(x, out);
+        for (v, b) in x[NAV..CORE].iter_mut().zip(&self.bias) {
+            *v *= b;
+        }
+        self.tail.apply_in_place(x);
+        x[..NAV].copy_from_slice(&y);
     }
 
     /// Phi x.
     pub fn apply(&self, x: &SVector<f64, N>) -> SVector<f64, N> {
-        let mut out = SVector::<f64, N>::zeros();
-        self.apply_into(x, &mut out);
+        let mut out = *x;
+        self.apply_in_place(column(out.as_mut_slice()));
         out
     }
 
-    /// m <- Phi m, column by column on the column-major storage (plain loops over fixed
-    /// lengths, which the compiler unrolls and vectorizes; nalgebra's generic small
-    /// matrix-vector product was three times slower here).
-    fn apply_rows(&self, m: &mut SMatrix<f64, N, N>) {
-        let nav: [[f64; NAV]; CORE] = std::array::from_fn(|k| std::array::from_fn(|i| self.nav[(i, k)]));
-        for col in m.as_mut_slice().chunks_exact_mut(N) {
-            let mut y = [0.0; NAV];
-            for (k, nav_k) in nav.iter().enumerate() {
-                let xk = col[k];
-                for i in 0..NAV {
-                    y[i] += nav_k[i] * xk;
-                }
-            }
-            for (v, b) in col[NAV..CORE].iter_mut().zip(self.bias.iter()) {
-                *v *= b;
-            }
-            let coupled = self.tail.coupling.map(|(r, c, phi)| (r, phi * col[c]));
-            for (v, d) in col[CORE..].iter_mut().zip(&self.tail.diag.as_slice()[CORE..]) {
-                *v *= d;
-            }
-            if let Some((r, add)) = coupled {
-                col[r] += add;
-            }
-            col[..NAV].copy_from_slice(&y);
-        }
-    }
-
-    /// a <- Phi a Phi^T for a symmetric `a`, as Phi (Phi a)^T since (Phi a)^T = a Phi^T.
+    /// a <- Phi a Phi^T for a symmetric `a`, as Phi (Phi a)^T since (Phi a)^T = a Phi^T;
+    /// each product column by column on the column-major storage.
     pub fn sandwich_in_place(&self, a: &mut SMatrix<f64, N, N>) {
-        self.apply_rows(a);
+        for col in a.as_mut_slice().chunks_exact_mut(N) {
+            self.apply_in_place(column(col));
+        }
         a.transpose_mut();
-        self.apply_rows(a);
+        for col in a.as_mut_slice().chunks_exact_mut(N) {
+            self.apply_in_place(column(col));
+        }
     }
 }
 
 /// Phi x over `t` without forming Phi: x + S x + S (S x) / 2 on the navigation rows, the bias
-/// rows and the tail exact.
+/// rows and the tail exact (as in [`Transition`]).
 pub fn propagate_state<const N: usize>(f: &ErrorDynamics<N>, x: &SVector<f64, N>, t: f64) -> SVector<f64, N> {
-    let mut out = SVector::<f64, N>::zeros();
     let xc = x.fixed_rows::<CORE>(0);
     let sx = f.core * xc * t;
     let ssx = f.core * sx * t;
-    out.fixed_rows_mut::<CORE>(0).copy_from(&(xc + sx + ssx * 0.5));
-    // The bias rows exactly, as in [`Transition`].
-    for i in NAV..CORE {
-        out[i] = (f.core[(i, i)] * t).exp() * x[i];
+    let mut out = *x;
+    out.fixed_rows_mut::<NAV>(0).copy_from(&(xc + sx + ssx * 0.5).fixed_rows::<NAV>(0));
+    for (v, b) in out.as_mut_slice()[NAV..CORE].iter_mut().zip(&bias_diagonal(f, t)) {
+        *v *= b;
     }
-    Tail::of(f, t).apply(x, &mut out);
+    Tail::of(f, t).apply_in_place(column(out.as_mut_slice()));
     out
+}
+
+/// A column of N values as a fixed-length array (its length known to the compiler).
+fn column<const N: usize>(x: &mut [f64]) -> &mut [f64; N] {
+    x.try_into().expect("a column of N values")
 }
 
 #[cfg(test)]
