@@ -1,186 +1,14 @@
 //! The filter of the chosen mode with its state layout: 18 states for the loosely coupled and
 //! uncoupled modes (and the covariance-only free-inertial mode), 29 for tight coupling.
 
-use super::config::{NavConfig, SensorModel};
+use super::config::{Mode, NavConfig, SensorModel};
+use super::filter::{Filter, InsError, COVARIANCE_INTERVAL, FREE_INERTIAL_COVARIANCE_INTERVAL};
+use crate::filter::gauss_markov;
 use crate::filter::layout::{
-    ATT, BA, BG, CLOCK_BIAS, CLOCK_DRIFT, CORE, GPS_BIAS, LOOSE_N, POS, PR_BIAS, PR_CHANNELS, TIGHT_N, VEL,
+    ATT, BA, BG, CLOCK_BIAS, CLOCK_DRIFT, GPS_BIAS, LOOSE_N, POS, PR_BIAS, PR_CHANNELS, TIGHT_N, VEL,
 };
-use crate::filter::{gauss_markov, ins_process_noise, propagate_state};
-use crate::filter::{Ekf, ErrorDynamics, Interval, Linearization, NoiseModel, UpdateOutcome};
 use crate::ins::{NavState, StepKinematics};
-use crate::measure::{Measurement, NavContext, ObsList};
 use nalgebra::{Matrix3, SVector};
-
-/// Position/velocity/attitude error (9), accelerometer and gyro bias errors.
-pub type InsError = (SVector<f64, 9>, nalgebra::Vector3<f64>, nalgebra::Vector3<f64>);
-
-/// Longest covariance interval (s) of the aided modes: the covariance is propagated at
-/// least this often, and always before a measurement.
-pub const COVARIANCE_INTERVAL: f64 = 0.1;
-/// Longest covariance interval (s) of the free-inertial mode, where no measurement uses the
-/// covariance and the output sigmas grow on the Schuler time scale.
-pub const FREE_INERTIAL_COVARIANCE_INTERVAL: f64 = 1.0;
-
-/// An N-state filter with its dynamics template, noise and the pending covariance interval.
-///
-/// The state estimate and covariance refer to the start of the pending interval; every
-/// operation that reads or changes them goes through a method that first propagates them
-/// to now ([`Filter::flush`]), except [`Filter::state_now`], which extrapolates without changing
-/// anything (for the outputs).
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Filter<const N: usize> {
-    ekf: Ekf<N>,
-    dynamics: ErrorDynamics<N>,
-    q: SVector<f64, N>,
-    ba_rate: f64,
-    bg_rate: f64,
-    interval: Interval,
-    max_interval: f64,
-}
-
-/// Tallies of one batch of scalar updates.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Tally {
-    /// Scalars fused.
-    pub accepted: i32,
-    /// Scalars refused by the gate or as invalid.
-    pub rejected: i32,
-}
-
-impl<const N: usize> Filter<N> {
-    fn new(
-        s: &SensorModel,
-        p0: SVector<f64, N>,
-        diag: SVector<f64, N>,
-        coupling: Option<(usize, usize, f64)>,
-        mut q: SVector<f64, N>,
-        max_interval: f64,
-    ) -> Self {
-        let noise = NoiseModel {
-            accel_psd: s.accel_noise * s.accel_noise,
-            gyro_psd: s.gyro_noise * s.gyro_noise,
-            accel_bias: (s.accel_bias_sd, s.accel_bias_tau),
-            gyro_bias: (s.gyro_bias_sd, s.gyro_bias_tau),
-        };
-        ins_process_noise(&noise, &mut q);
-        Filter {
-            ekf: Ekf::new(&p0),
-            dynamics: ErrorDynamics::new(diag, coupling),
-            q,
-            ba_rate: gauss_markov(s.accel_bias_sd, s.accel_bias_tau).0,
-            bg_rate: gauss_markov(s.gyro_bias_sd, s.gyro_bias_tau).0,
-            interval: Interval::default(),
-            max_interval,
-        }
-    }
-
-    /// The Kalman filter, as of the last propagation.
-    pub fn ekf(&self) -> &Ekf<N> {
-        &self.ekf
-    }
-
-    /// Propagate the state and covariance over the pending interval, with F at the interval's
-    /// mean linearization point.
-    pub fn flush(&mut self) {
-        let Some(mean) = self.interval.mean() else { return };
-        self.dynamics.set_ins(&mean, self.ba_rate, self.bg_rate);
-        self.ekf.propagate(&self.dynamics, &self.q, self.interval.duration());
-        self.interval.clear();
-    }
-
-    /// The error-state estimate propagated to now, leaving the filter as it is. In closed loop
-    /// the INS block is zero between updates and only the tail moves, which needs no F.
-    pub fn state_now(&self) -> SVector<f64, N> {
-        let x = &self.ekf.x;
-        let Some(mean) = self.interval.mean() else { return *x };
-        let mut f = self.dynamics;
-        if x.fixed_rows::<CORE>(0).iter().any(|v| *v != 0.0) {
-            f.set_ins(&mean, self.ba_rate, self.bg_rate);
-        } else {
-            f.core = nalgebra::SMatrix::zeros();
-        }
-        propagate_state(&f, x, self.interval.duration())
-    }
-
-    /// Reset state `i` to `value` with variance `var` (see [`Ekf::reset_state`]).
-    pub fn reset_state(&mut self, i: usize, value: f64, var: f64) {
-        self.flush();
-        self.ekf.reset_state(i, value, var);
-    }
-
-    /// Add `var` to the variance of state `i` (see [`Ekf::inflate`]).
-    pub fn inflate(&mut self, i: usize, var: f64) {
-        self.flush();
-        self.ekf.inflate(i, var);
-    }
-
-    /// Make state `i` a first-order Gauss-Markov process with 1-sigma `sd` and correlation
-    /// time `tau` (0 = random constant); with `reset`, restart it at zero with variance sd^2.
-    pub fn set_gauss_markov(&mut self, i: usize, sd: f64, tau: f64, reset: bool) {
-        let (rate, q) = gauss_markov(sd, tau);
-        // The pending interval ran under the old model.
-        self.flush();
-        self.dynamics.diag[i] = rate;
-        self.q[i] = q;
-        if reset {
-            self.ekf.reset_state(i, 0.0, sd * sd);
-        }
-    }
-
-    /// Predict over one IMU step linearized at `state` with the step's kinematics: the step
-    /// joins the pending interval, which is propagated once it is long enough.
-    pub fn predict(&mut self, state: &NavState, k: &StepKinematics) {
-        self.interval.add(&Linearization::at(state, k), k.dt);
-        if self.interval.duration() >= self.max_interval - 1e-9 {
-            self.flush();
-        }
-    }
-
-    /// Fuse a measurement model's scalars with gate `gate` (sigmas, 0 = off).
-    pub fn fuse(&mut self, m: &impl Measurement<N>, ctx: &NavContext, gate: f64) -> Tally {
-        let mut obs = ObsList::<N>::new();
-        m.observe(ctx, &mut obs);
-        self.flush();
-        let mut t = Tally::default();
-        for o in obs.iter() {
-            match self.ekf.update(o, gate) {
-                UpdateOutcome::Accepted(_) => t.accepted += 1,
-                UpdateOutcome::Gated(_) | UpdateOutcome::Invalid => t.rejected += 1,
-            }
-        }
-        t
-    }
-
-    /// The INS part of the estimated error now (position, velocity, attitude) and the two bias
-    /// errors.
-    pub fn ins_error(&self) -> InsError {
-        let x = &self.state_now();
-        (
-            x.fixed_rows::<9>(POS).into_owned(),
-            x.fixed_rows::<3>(BA).into_owned(),
-            x.fixed_rows::<3>(BG).into_owned(),
-        )
-    }
-
-    /// [`Filter::ins_error`], removed from the filter state (closed-loop feedback); `None` when
-    /// it is zero (no update since the last feedback).
-    pub fn take_ins_error(&mut self) -> Option<InsError> {
-        if self.ekf.x.fixed_rows::<CORE>(0).iter().all(|v| *v == 0.0) {
-            return None;
-        }
-        self.flush();
-        let e = self.ins_error();
-        self.ekf.x.fixed_rows_mut::<CORE>(0).fill(0.0);
-        Some(e)
-    }
-
-    /// 1-sigma of position, velocity, and the attitude covariance block (phi, NED).
-    pub fn sd(&self) -> (nalgebra::Vector3<f64>, nalgebra::Vector3<f64>, Matrix3<f64>) {
-        let e = &self.ekf;
-        let v3 = |i: usize| nalgebra::Vector3::new(e.sd(i), e.sd(i + 1), e.sd(i + 2));
-        (v3(POS), v3(VEL), e.p.fixed_view::<3, 3>(ATT, ATT).into_owned())
-    }
-}
 
 /// Initial variances of the 15 INS error states.
 fn core_p0<const N: usize>(s: &SensorModel, p0: &mut SVector<f64, N>) {
@@ -213,7 +41,7 @@ impl Bank {
     /// The filter for `c.mode`.
     pub fn new(c: &NavConfig) -> Bank {
         let s = &c.sensors;
-        if c.mode == super::config::Mode::Tight {
+        if c.mode == Mode::Tight {
             let mut p0 = SVector::<f64, TIGHT_N>::zeros();
             core_p0(s, &mut p0);
             p0[CLOCK_BIAS] = CLOCK_BIAS_SD0.powi(2);
@@ -241,7 +69,7 @@ impl Bank {
                 diag[GPS_BIAS + i] = rate;
                 q[GPS_BIAS + i] = q_b;
             }
-            let interval = if c.mode == super::config::Mode::FreeInertial {
+            let interval = if c.mode == Mode::FreeInertial {
                 FREE_INERTIAL_COVARIANCE_INTERVAL
             } else {
                 COVARIANCE_INTERVAL
@@ -297,13 +125,9 @@ impl Bank {
 
     /// True when the filter is finite and its position uncertainty is not absurd.
     pub fn healthy(&self) -> bool {
-        fn ok<const N: usize>(e: &Ekf<N>) -> bool {
-            // Position 1-sigma below 1e7 m, compared as variances.
-            e.is_finite() && (0..3).all(|i| e.p[(POS + i, POS + i)] < 1.0e14)
-        }
         match self {
-            Bank::Loose(f) => ok(&f.ekf),
-            Bank::Tight(f) => ok(&f.ekf),
+            Bank::Loose(f) => f.healthy(),
+            Bank::Tight(f) => f.healthy(),
         }
     }
 }
@@ -313,6 +137,7 @@ mod tests {
     use super::*;
     use crate::attitude::{Euler, Quat};
     use crate::earth::{Geodetic, GravityModel};
+    use crate::filter::layout::CORE;
     use crate::navigator::config::{ImuInput, InitialState, Mode};
     use nalgebra::Vector3;
 

@@ -139,12 +139,3 @@ impl fmt::Display for ConfigError {
 }
 
 impl std::error::Error for ConfigError {}
-
-/// Refuse `value` unless it is finite and in `[lo, hi]`.
-pub fn check_range(name: &'static str, value: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
-    if value.is_finite() && value >= lo && value <= hi {
-        Ok(())
-    } else {
-        Err(ConfigError { name, reason: format!("{value} is outside [{lo}, {hi}]") })
-    }
-}

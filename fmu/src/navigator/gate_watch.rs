@@ -3,7 +3,7 @@
 //! initialization) it refuses every good measurement and never recovers. After a few epochs in
 //! which every measurement was refused, the navigator widens the covariance and fuses.
 
-use super::bank::Tally;
+use super::filter::Tally;
 
 /// Consecutive epochs with every measurement refused before the covariance is widened.
 pub const EPOCHS_BEFORE_RECOVERY: u32 = 5;

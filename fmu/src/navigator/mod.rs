@@ -1,16 +1,28 @@
 //! The navigator: the integration modes (free inertial, uncoupled, loose, tight), alignment,
 //! feedback and status. Plain Rust: it knows nothing of FMI.
+//!
+//! A step runs through these rooms: [`engine`] (the type and the step), [`phase`] (aligning or
+//! navigating), [`mechanize`] (the checked IMU sample through the strapdown), [`aid`] (the
+//! aiding of the mode, each source in [`aiding`] behind one gate and gate-watch policy),
+//! [`channels`] (tight coupling's PRN bookkeeping), [`bank`] and [`filter`] (the error filter of
+//! the mode) and [`solution`] (the outputs).
 
+mod aid;
 mod aiding;
 mod alignment;
 mod bank;
+mod channels;
 mod config;
+mod engine;
+mod filter;
 mod gate_watch;
-#[allow(clippy::module_inception)] // the room and its main type share the name
-mod navigator;
+mod inputs;
+mod mechanize;
+mod phase;
 mod solution;
 
-pub use aiding::{Aiding, PvtFix};
 pub use config::{ConfigError, ImuInput, InitialState, Mode, NavConfig, SensorModel};
-pub use navigator::{Navigator, StepReport};
-pub use solution::{GnssOutput, Solution, Status};
+pub use engine::{Navigator, StepReport};
+pub use inputs::{Aiding, PvtFix};
+pub use mechanize::{MAX_ANGULAR_RATE, MAX_SPECIFIC_FORCE};
+pub use solution::{GnssOutput, Solution, Status, COAST_AFTER};

@@ -1,7 +1,17 @@
-//! What the navigator reports after each step.
+//! What the navigator reports after each step: the solution at the end of the step, its
+//! sigmas, the estimates, the status and the counters.
 
+use super::bank::Bank;
+use super::engine::Navigator;
+use super::phase::Phase;
+use crate::filter::layout::{CLOCK_BIAS, CLOCK_DRIFT};
+use crate::filter::nav_error::correct;
 use crate::gnss::Fix;
-use nalgebra::Vector3;
+use crate::ins::NavState;
+use nalgebra::{Matrix3, Vector3};
+
+/// Aiding older than this makes the status "coasting" (s).
+pub const COAST_AFTER: f64 = 2.0;
 
 /// The `nav_status` values.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -92,4 +102,62 @@ pub struct Solution {
     pub imu_refused: i32,
     /// GNSS-only solution of the last epoch.
     pub gnss: GnssOutput,
+}
+
+impl Navigator {
+    /// The current solution: the INS corrected by the filter's estimate (zero in closed loop).
+    pub fn solution(&self) -> Solution {
+        let (nav, ba, bg) = self.bank.ins_error();
+        let s = correct(&self.ins.state, &nav);
+        let e = s.euler();
+        let (pos_sd, vel_sd, att_cov) = self.bank.sd();
+        let status = if self.fault {
+            Status::Fault
+        } else if matches!(self.phase, Phase::Aligning(_)) {
+            Status::Initializing
+        } else if self.last_aided.is_some_and(|t| self.time - t <= COAST_AFTER) {
+            Status::Aided
+        } else {
+            Status::Coasting
+        };
+        let clock = match &self.bank {
+            Bank::Tight(f) if self.clock_ready => {
+                let x = f.state_now();
+                [x[CLOCK_BIAS], x[CLOCK_DRIFT]]
+            }
+            _ => [0.0, 0.0],
+        };
+        Solution {
+            lat: s.pos.lat,
+            lon: s.pos.lon,
+            alt: s.pos.alt,
+            v_ned: s.v_ned,
+            rpy: Vector3::new(e.roll, e.pitch, e.yaw),
+            pos_sd,
+            vel_sd,
+            att_sd: euler_sd(&s, &att_cov),
+            gyro_bias: self.bias.gyro - bg,
+            accel_bias: self.bias.accel - ba,
+            clock,
+            status,
+            sats_used: self.sats_used,
+            meas_accepted: self.meas_accepted,
+            meas_rejected: self.meas_rejected,
+            imu_refused: self.imu.refused(),
+            gnss: self.gnss,
+        }
+    }
+}
+
+/// 1-sigma of roll, pitch, yaw from the covariance of phi: Euler error = -W C^T phi, with W the
+/// body-rate-to-Euler-rate matrix.
+fn euler_sd(s: &NavState, att_cov: &Matrix3<f64>) -> Vector3<f64> {
+    let e = s.euler();
+    let (sr, cr) = e.roll.sin_cos();
+    let cp = e.pitch.cos().max(1e-6);
+    let tp = e.pitch.sin() / cp;
+    let w = Matrix3::new(1.0, sr * tp, cr * tp, 0.0, cr, -sr, 0.0, sr / cp, cr / cp);
+    let m = w * s.q_nb.inverse().to_rotation_matrix().into_inner();
+    let cov = m * att_cov * m.transpose();
+    Vector3::new(cov[(0, 0)].max(0.0).sqrt(), cov[(1, 1)].max(0.0).sqrt(), cov[(2, 2)].max(0.0).sqrt())
 }

@@ -1,4 +1,5 @@
-//! The aiding a step may carry, and its validation.
+//! The aiding a step may carry (what the host gave at the communication point), and its
+//! validation.
 
 use crate::earth::Geodetic;
 use crate::gnss::RawEpoch;

@@ -1,0 +1,151 @@
+//! The aiding of one step, dispatched on the filter bank of the mode: the raw epoch (the
+//! GNSS-only fix in every mode; loose or tight coupling), the external PVT, ZUPT/ZARU. Every
+//! batch goes through the one gate and gate-watch policy of [`fuse_watched`].
+
+use super::aiding::{
+    external_fix, fuse_watched, fuse_zupt, init_clock, raw_fix, BiasModel, LooseFix, TightEpoch,
+};
+use super::bank::Bank;
+use super::config::Mode;
+use super::engine::{Navigator, StepReport};
+use super::inputs::{Aiding, PvtFix};
+use crate::earth::{geodetic_to_ecef, ned_to_ecef_matrix};
+use crate::gnss::{check_epoch, solve, Fix, RangeErrorModel, RawEpoch};
+use nalgebra::Vector3;
+
+/// Logged when the gate watch widens the covariance.
+const RECOVERY_EVENT: &str =
+    "every GNSS measurement refused by the gate for several epochs: covariance widened, epoch fused";
+
+impl Navigator {
+    /// Fuse the aiding valid at the start of the step.
+    pub(super) fn aid(&mut self, aiding: &Aiding, report: &mut StepReport) {
+        if let Some(raw) = &aiding.raw {
+            self.gnss_epoch(raw, report);
+        }
+        if let Some(pvt) = &aiding.pvt {
+            self.external_pvt(pvt, report);
+        }
+        if aiding.zupt && self.config.mode != Mode::FreeInertial {
+            self.zupt_update();
+        } else {
+            self.zupt.moving();
+        }
+    }
+
+    /// INS antenna ECEF position, the starting point of the least-squares fix.
+    pub(super) fn antenna_ecef(&self) -> Vector3<f64> {
+        let s = &self.ins.state;
+        geodetic_to_ecef(&s.pos) + ned_to_ecef_matrix(s.pos.lat, s.pos.lon) * (s.q_nb * self.config.lever_arm)
+    }
+
+    /// The pseudorange error model of the parameters.
+    fn range_model(&self) -> RangeErrorModel {
+        let s = &self.config.sensors;
+        RangeErrorModel { white: s.pr_sd, correlated: s.pr_bias_sd, rate: s.prr_sd }
+    }
+
+    fn gnss_epoch(&mut self, raw: &RawEpoch, report: &mut StepReport) {
+        let (clean, why) = check_epoch(raw);
+        let tight = self.config.mode == Mode::Tight;
+        for w in why {
+            report.refused.push(w);
+            if tight {
+                self.meas_rejected = self.meas_rejected.saturating_add(2);
+            }
+        }
+        let start = if self.ins.state.pos.alt.abs() < 1.0e6 { self.antenna_ecef() } else { Vector3::zeros() };
+        let fix = solve(&clean, start, self.config.elevation_mask, &self.range_model());
+        self.gnss.record(fix.as_ref().ok());
+        let recovered = match self.config.mode {
+            Mode::FreeInertial => false,
+            Mode::Uncoupled | Mode::Loose => match fix {
+                Ok(f) => {
+                    let (fix, model) = raw_fix(&f, self.config.sensors.pr_bias_tau);
+                    self.loose_update(&fix, &model)
+                }
+                Err(_) => false,
+            },
+            Mode::Tight => self.tight_update(&clean, fix.ok()),
+        };
+        if recovered {
+            report.events.push(RECOVERY_EVENT.into());
+        }
+    }
+
+    fn external_pvt(&mut self, pvt: &PvtFix, report: &mut StepReport) {
+        let loose = matches!(self.config.mode, Mode::Uncoupled | Mode::Loose);
+        if let Some(why) = pvt.problem() {
+            report.refused.push(why);
+            if loose {
+                self.meas_rejected = self.meas_rejected.saturating_add(6);
+            }
+            return;
+        }
+        if loose {
+            let (fix, model) = external_fix(pvt, &self.config.sensors);
+            if self.loose_update(&fix, &model) {
+                report.events.push(RECOVERY_EVENT.into());
+            }
+        }
+    }
+
+    /// Fuse a loose-coupling fix with its bias model; true when the gate watch fired.
+    fn loose_update(&mut self, fix: &LooseFix, model: &BiasModel) -> bool {
+        let ctx = self.context();
+        let gate = self.config.gate_sigma;
+        let (fused, recovered) = match &mut self.bank {
+            Bank::Loose(f) => {
+                model.apply(f, &mut self.bias_source);
+                fuse_watched(fix, f, &ctx, gate, &mut self.gate_watch)
+            }
+            Bank::Tight(_) => unreachable!("loose coupling runs on the loose bank (Bank::new)"),
+        };
+        self.tally(fused.all);
+        recovered
+    }
+
+    /// Fuse the raw channels of `epoch`; true when the gate watch fired.
+    fn tight_update(&mut self, epoch: &RawEpoch, fix: Option<Fix>) -> bool {
+        let ctx = self.context();
+        let gate = self.config.gate_sigma;
+        let s = self.config.sensors;
+        let r_ant = self.antenna_ecef();
+        let pos = self.ins.state.pos;
+        let down = ned_to_ecef_matrix(pos.lat, pos.lon).column(2).into_owned();
+        let model = self.range_model();
+        let Bank::Tight(f) = &mut self.bank else {
+            unreachable!("tight coupling runs on the tight bank (Bank::new)")
+        };
+        let elevations = self.channels.update(f, epoch, &r_ant, &down, &model, s.pr_bias_tau);
+        if !self.clock_ready {
+            if !init_clock(f, epoch, fix.as_ref(), &r_ant, &s) {
+                return false;
+            }
+            self.clock_ready = true;
+        }
+        let batch = TightEpoch {
+            epoch,
+            elevations: &elevations,
+            mask: self.config.elevation_mask,
+            pr_sd: s.pr_sd,
+            prr_sd: s.prr_sd,
+        };
+        let (fused, recovered) = fuse_watched(&batch, f, &ctx, gate, &mut self.gate_watch);
+        self.sats_used = fused.used;
+        self.tally(fused.all);
+        recovered
+    }
+
+    fn zupt_update(&mut self) {
+        let Some((rate, span)) = self.zupt.due(self.time) else { return };
+        let mut ctx = self.context();
+        ctx.omega_ib_b = rate;
+        let (gate, noise) = (self.config.gate_sigma, self.config.sensors.gyro_noise);
+        let fused = match &mut self.bank {
+            Bank::Loose(f) => fuse_zupt(f, &ctx, gate, noise, span),
+            Bank::Tight(f) => fuse_zupt(f, &ctx, gate, noise, span),
+        };
+        self.tally(fused.all);
+    }
+}

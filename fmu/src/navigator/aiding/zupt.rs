@@ -1,0 +1,61 @@
+//! Zero velocity and zero angular rate (w.r.t. Earth) while the vehicle is known to be at rest,
+//! at a fixed rate: the rate update uses the mean corrected rate since the previous one.
+
+use super::Fused;
+use crate::measure::{NavContext, ZeroRate, ZeroVelocity};
+use crate::navigator::filter::Filter;
+use nalgebra::Vector3;
+
+/// ZUPT residual velocity 1-sigma (m/s).
+pub const ZUPT_SD: f64 = 0.005;
+/// The interval between ZUPT updates (s).
+pub const ZUPT_INTERVAL: f64 = 0.1;
+
+/// When the last update was, and the corrected angular increments since.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ZuptSchedule {
+    last: Option<f64>,
+    /// Sum of the corrected angular increments and their time since the last update.
+    rest_rate: (Vector3<f64>, f64),
+}
+
+impl ZuptSchedule {
+    /// Add one step's corrected angular increment over `dt`.
+    pub fn add(&mut self, dtheta: &Vector3<f64>, dt: f64) {
+        self.rest_rate.0 += dtheta;
+        self.rest_rate.1 += dt;
+    }
+
+    /// The vehicle is not (known to be) at rest: the mean rate starts again.
+    pub fn moving(&mut self) {
+        self.rest_rate = Default::default();
+    }
+
+    /// At time `now`: the mean corrected rate and the time it spans when an update is due,
+    /// `None` otherwise.
+    pub fn due(&mut self, now: f64) -> Option<(Vector3<f64>, f64)> {
+        if self.last.is_some_and(|t| now - t < ZUPT_INTERVAL - 1e-9) {
+            return None;
+        }
+        self.last = Some(now);
+        let (sum, span) = std::mem::take(&mut self.rest_rate);
+        (span > 0.0).then(|| (sum / span, span))
+    }
+}
+
+/// Fuse zero velocity and zero rate at the mean rate `ctx.omega_ib_b` whose noise is the
+/// angle random walk `gyro_noise` over `span` seconds.
+pub fn fuse_zupt<const N: usize>(
+    f: &mut Filter<N>,
+    ctx: &NavContext,
+    gate: f64,
+    gyro_noise: f64,
+    span: f64,
+) -> Fused {
+    let rate_sd = (gyro_noise / span.sqrt()).max(1e-7);
+    let mut t = f.fuse(&ZeroVelocity { sd: ZUPT_SD }, ctx, gate);
+    let r = f.fuse(&ZeroRate { sd: rate_sd }, ctx, gate);
+    t.accepted += r.accepted;
+    t.rejected += r.rejected;
+    Fused { all: t, watched: t, used: 0 }
+}
