@@ -12,7 +12,7 @@ use gpsins::earth::{
 };
 use gpsins::gnss::{line_of_sight, RawEpoch, SatObs};
 use gpsins::ins::{ImuIncrement, NavState};
-use gpsins::navigator::{ImuInput, InitialState, Mode, NavConfig, SensorModel};
+use gpsins::navigator::{Alignment, ImuInput, InitialState, Mode, NavConfig, SensorModel};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 /// IMU interval (s): 100 Hz.
@@ -137,7 +137,13 @@ pub fn config(mode: Mode) -> NavConfig {
         imu_input: ImuInput::Increments,
         gravity: GRAVITY,
         init: InitialState { pos: s.pos, v_ned: s.v_ned, euler: s.euler() },
-        align: false,
+        align: Alignment::None,
+        align_speed: 3.0,
+        imu_mount: Euler { roll: 0.0, pitch: 0.0, yaw: 0.0 },
+        imu_time_offset: 0.0,
+        gps_vel_latency: 0.0,
+        zupt_auto: false,
+        nhc_sd: None,
         align_time: 60.0,
         sensors: sensors(),
         elevation_mask: 10f64.to_radians(),

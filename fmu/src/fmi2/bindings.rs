@@ -8,7 +8,7 @@ use crate::earth::{Geodetic, GravityModel};
 use crate::gnss::{RawEpoch, SatObs};
 use crate::ins::ImuIncrement;
 use crate::navigator::{
-    Aiding, ConfigError, ImuInput, InitialState, Mode, NavConfig, PvtFix, SensorModel, Solution,
+    Aiding, Alignment, ConfigError, ImuInput, InitialState, Mode, NavConfig, PvtFix, SensorModel, Solution,
 };
 use crate::vr;
 use nalgebra::Vector3;
@@ -44,7 +44,7 @@ pub fn config(v: &Values) -> Result<NavConfig, ConfigError> {
         0 => GravityModel::Normal,
         _ => GravityModel::J2,
     };
-    let align = int_param(v, vr!("align"), "align", 0, 1)? == 1;
+    let align = Alignment::from_code(int_param(v, vr!("align"), "align", 0, 2)?).expect("range checked");
     let d = f64::to_radians;
     let init = InitialState {
         pos: Geodetic::new(d(get(v, vr!("init_lat"))), d(get(v, vr!("init_lon"))), get(v, vr!("init_alt"))),
@@ -85,6 +85,16 @@ pub fn config(v: &Values) -> Result<NavConfig, ConfigError> {
         init,
         align,
         align_time: get(v, vr!("align_time")),
+        align_speed: get(v, vr!("align_speed")),
+        imu_mount: Euler {
+            roll: d(get(v, vr!("imu_mount_roll"))),
+            pitch: d(get(v, vr!("imu_mount_pitch"))),
+            yaw: d(get(v, vr!("imu_mount_yaw"))),
+        },
+        imu_time_offset: get(v, vr!("imu_time_offset")),
+        gps_vel_latency: get(v, vr!("gps_vel_latency")),
+        zupt_auto: int_param(v, vr!("zupt_auto"), "zupt_auto", 0, 1)? == 1,
+        nhc_sd: (int_param(v, vr!("nhc"), "nhc", 0, 1)? == 1).then(|| get(v, vr!("nhc_sd"))),
         sensors,
         elevation_mask: d(get(v, vr!("elevation_mask"))),
         lever_arm: vec3(v, vr!("lever_x")),
@@ -124,6 +134,7 @@ pub fn aiding(v: &Values, last: &mut Counters) -> Aiding {
     let pvt = (v[vr!("gps_fix")] != last.gps_fix).then(|| PvtFix {
         pos: Geodetic::new(d(v[vr!("gps_lat")]), d(v[vr!("gps_lon")]), v[vr!("gps_alt")]),
         v_ned: vec3(v, vr!("gps_vn")),
+        sd: [v[vr!("gps_sd_h")], v[vr!("gps_sd_alt")], v[vr!("gps_sd_vel")]],
     });
     let raw = (v[vr!("gnss_epoch")] != last.gnss_epoch).then(|| raw_epoch(v));
     *last = Counters::from_values(v);
@@ -203,6 +214,7 @@ mod tests {
             "imu_gyro_x",
             "imu_accel_x",
             "lever_x",
+            "gps_sd_h",
             "nav_vn",
             "nav_roll",
             "nav_sd_n",
@@ -222,6 +234,7 @@ mod tests {
                 || names == ["nav_sd_vn", "nav_sd_ve", "nav_sd_vd"]
                 || names == ["nav_sd_roll", "nav_sd_pitch", "nav_sd_yaw"]
                 || names == ["gps_vn", "gps_ve", "gps_vd"]
+                || names == ["gps_sd_h", "gps_sd_alt", "gps_sd_vel"]
                 || names == ["gnss_vn", "gnss_ve", "gnss_vd"];
             assert!(ok, "{base}: {names:?}");
         }

@@ -254,10 +254,18 @@ const BASE: &[Variable] = &[
         "align",
         0,
         0,
-        1,
-        "1: static coarse alignment over align_time, init attitude ignored",
+        2,
+        "0 start from init_*, 1 static alignment over align_time, 2 in-motion (level at rest, heading from the GNSS track); 1, 2 ignore init attitude",
     ),
     Variable::param("align_time", "s", 60.0, 1.0, 3600.0, "length of the static alignment"),
+    Variable::param(
+        "align_speed",
+        "m/s",
+        3.0,
+        0.1,
+        100.0,
+        "align=2: horizontal GNSS speed from which the track gives the heading",
+    ),
     Variable::param_int(
         "gravity_model",
         0,
@@ -311,6 +319,28 @@ const BASE: &[Variable] = &[
     Variable::param("lever_x", "m", 0.0, -100.0, 100.0, "GNSS antenna from the IMU, body x"),
     Variable::param("lever_y", "m", 0.0, -100.0, 100.0, "GNSS antenna from the IMU, body y"),
     Variable::param("lever_z", "m", 0.0, -100.0, 100.0, "GNSS antenna from the IMU, body z"),
+    Variable::param("imu_mount_roll", "deg", 0.0, -180.0, 180.0, "IMU sensor axes relative to the body: roll (Z-Y-X)"),
+    Variable::param("imu_mount_pitch", "deg", 0.0, -90.0, 90.0, "IMU sensor axes relative to the body: pitch"),
+    Variable::param("imu_mount_yaw", "deg", 0.0, -360.0, 360.0, "IMU sensor axes relative to the body: yaw"),
+    Variable::param(
+        "imu_time_offset",
+        "s",
+        0.0,
+        -2.0,
+        2.0,
+        "how late the IMU time stamps are against GNSS time (GNSS fused at its own time)",
+    ),
+    Variable::param(
+        "gps_vel_latency",
+        "s",
+        0.0,
+        0.0,
+        1.0,
+        "how much older the receiver's velocity is than its position (fused at its own time)",
+    ),
+    Variable::param_int("zupt_auto", 0, 0, 1, "1: detect standstill from the IMU and the GNSS speed, fuse ZUPT/ZARU"),
+    Variable::param_int("nhc", 0, 0, 1, "1: land-vehicle constraint, zero lateral and vertical body velocity"),
+    Variable::param("nhc_sd", "m/s", 0.1, POSITIVE, G, "1-sigma of the land-vehicle constraint"),
     Variable::param_plain("gate_sigma", 5.0, 0.0, 1000.0, "innovation gate in standard deviations, 0 = off")
         .tunable(),
     // Inputs.
@@ -333,6 +363,9 @@ const BASE: &[Variable] = &[
     Variable::input("gps_vn", "m/s", "GNSS north velocity"),
     Variable::input("gps_ve", "m/s", "GNSS east velocity"),
     Variable::input("gps_vd", "m/s", "GNSS down velocity"),
+    Variable::input("gps_sd_h", "m", "1-sigma of this fix, horizontal per axis, as reported (0 = gps_pos_sd)"),
+    Variable::input("gps_sd_alt", "m", "1-sigma of this fix, vertical, as reported (0 = gps_alt_sd)"),
+    Variable::input("gps_sd_vel", "m/s", "1-sigma of this fix's velocity per axis, as reported (0 = gps_vel_sd)"),
     Variable::input_int("gnss_epoch", "changes on every new raw-measurement epoch"),
     Variable::input_bool("zupt", "the vehicle is known to be at rest"),
     // Outputs.
@@ -545,6 +578,12 @@ mod tests {
             "gnss_vdop",
             "meas_rejected",
             "nav_clock_drift",
+            "imu_mount_yaw",
+            "align_speed",
+            "imu_time_offset",
+            "zupt_auto",
+            "nhc_sd",
+            "gps_sd_vel",
         ] {
             assert_eq!(VARIABLES[vr(n)].name, n);
         }

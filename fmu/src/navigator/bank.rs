@@ -133,16 +133,17 @@ impl Bank {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::attitude::{Euler, Quat};
     use crate::earth::{Geodetic, GravityModel};
     use crate::filter::layout::CORE;
-    use crate::navigator::config::{ImuInput, InitialState, Mode};
+    use crate::navigator::config::{Alignment, ImuInput, InitialState, Mode};
     use nalgebra::Vector3;
 
-    fn config(mode: Mode) -> NavConfig {
-        let s = SensorModel {
+    /// A sensor model for the navigator's unit tests.
+    pub fn sensors() -> SensorModel {
+        SensorModel {
             init_pos_sd: 5.0,
             init_vel_sd: 0.5,
             init_att_sd: 0.01,
@@ -164,7 +165,12 @@ mod tests {
             pr_bias_tau: 600.0,
             clock_bias_noise: 0.1,
             clock_drift_noise: 0.2,
-        };
+        }
+    }
+
+    /// A configuration for `mode` at rest, level, heading north.
+    pub fn config(mode: Mode) -> NavConfig {
+        let s = sensors();
         let init = InitialState {
             pos: Geodetic::new(0.5, 0.2, 100.0),
             v_ned: Vector3::zeros(),
@@ -175,7 +181,13 @@ mod tests {
             imu_input: ImuInput::Increments,
             gravity: GravityModel::Normal,
             init,
-            align: false,
+            align: Alignment::None,
+            align_speed: 3.0,
+            imu_mount: Euler { roll: 0.0, pitch: 0.0, yaw: 0.0 },
+            imu_time_offset: 0.0,
+            gps_vel_latency: 0.0,
+            zupt_auto: false,
+            nhc_sd: None,
             align_time: 60.0,
             sensors: s,
             elevation_mask: 0.17,

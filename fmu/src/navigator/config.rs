@@ -31,6 +31,29 @@ impl Mode {
     }
 }
 
+/// How the navigator finds its initial attitude (the `align` parameter).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Alignment {
+    /// 0: start from the given initial state.
+    None,
+    /// 1: static coarse alignment (leveling and gyrocompassing) at rest.
+    Static,
+    /// 2: in motion: level at rest, heading from the GNSS track once moving (modes 1-3).
+    InMotion,
+}
+
+impl Alignment {
+    /// The alignment of an `align` parameter value.
+    pub fn from_code(code: i32) -> Option<Alignment> {
+        match code {
+            0 => Some(Alignment::None),
+            1 => Some(Alignment::Static),
+            2 => Some(Alignment::InMotion),
+            _ => None,
+        }
+    }
+}
+
 /// How the IMU inputs are given (the `imu_input` parameter).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum ImuInput {
@@ -109,10 +132,23 @@ pub struct NavConfig {
     pub gravity: GravityModel,
     /// Initial state.
     pub init: InitialState,
-    /// Static coarse alignment before navigating.
-    pub align: bool,
+    /// How the initial attitude is found.
+    pub align: Alignment,
     /// Length of the static alignment (s).
     pub align_time: f64,
+    /// Horizontal GNSS speed from which the track gives the heading (m/s, in-motion alignment).
+    pub align_speed: f64,
+    /// Orientation of the IMU's sensor axes relative to the body (Z-Y-X Euler, rad): samples
+    /// are rotated by C_sb = Rz(yaw) Ry(pitch) Rx(roll) before anything else.
+    pub imu_mount: Euler,
+    /// How late the IMU time stamps are against GNSS time (s).
+    pub imu_time_offset: f64,
+    /// How much older the receiver's velocity is than its position (s).
+    pub gps_vel_latency: f64,
+    /// Detect standstill from the IMU (and the GNSS speed) and fuse ZUPT/ZARU.
+    pub zupt_auto: bool,
+    /// 1-sigma of the land-vehicle constraint (m/s), when it is fused.
+    pub nhc_sd: Option<f64>,
     /// Sensor and initial-uncertainty model.
     pub sensors: SensorModel,
     /// Satellites below this elevation are not used (rad).

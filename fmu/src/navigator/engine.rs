@@ -6,11 +6,11 @@ use super::aiding::{Source, ZuptSchedule};
 use super::alignment::Aligner;
 use super::bank::Bank;
 use super::channels::Channels;
-use super::config::{ConfigError, Mode, NavConfig};
+use super::config::{Alignment, ConfigError, Mode, NavConfig};
 use super::filter::Tally;
 use super::gate_watch::GateWatch;
 use super::inputs::Aiding;
-use super::mechanize::{at_rest_increment, mechanize, ImuGuard, SensorBias};
+use super::mechanize::{at_rest_increment, mechanize, ImuGuard, Mount, SensorBias};
 use super::phase::Phase;
 use super::solution::GnssOutput;
 use crate::attitude::{dcm_from_euler, Quat};
@@ -32,6 +32,8 @@ pub struct StepReport {
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Navigator {
     pub(super) config: NavConfig,
+    /// The IMU's sensor axes relative to the body.
+    pub(super) mount: Mount,
     pub(super) ins: Strapdown,
     pub(super) bank: Bank,
     /// Sensor bias estimates applied to the raw increments (closed loop).
@@ -58,17 +60,27 @@ impl Navigator {
     /// are the FMI shell's business (declared once, in the variable table); what is checked
     /// here is what no single range expresses.
     pub fn new(config: NavConfig) -> Result<Self, ConfigError> {
+        if config.align == Alignment::InMotion && config.mode == Mode::FreeInertial {
+            let reason = "2 (in-motion alignment from the GNSS track) needs an aided mode (1-3)".into();
+            return Err(ConfigError { name: "align", reason });
+        }
+        if config.align == Alignment::InMotion {
+            let reason = "2 (in-motion alignment) is not available in this build".into();
+            return Err(ConfigError { name: "align", reason });
+        }
         let init = config.init;
         let c_bn = dcm_from_euler(&init.euler);
         let q_nb = Quat::from_rotation_matrix(&Rotation3::from_matrix_unchecked(c_bn));
-        let v_ned = if config.align { Vector3::zeros() } else { init.v_ned };
+        let aligning = config.align != Alignment::None;
+        let v_ned = if aligning { Vector3::zeros() } else { init.v_ned };
         let state = NavState { pos: init.pos, v_ned, q_nb };
         Ok(Navigator {
             config,
             ins: Strapdown::new(state, config.gravity),
             bank: Bank::new(&config),
             bias: SensorBias::default(),
-            phase: if config.align { Phase::Aligning(Aligner::default()) } else { Phase::Navigating },
+            phase: if aligning { Phase::Aligning(Aligner::default()) } else { Phase::Navigating },
+            mount: Mount::new(&config.imu_mount),
             imu: ImuGuard::default(),
             omega_ib_b: Vector3::zeros(),
             time: 0.0,
@@ -111,6 +123,7 @@ impl Navigator {
         let mut report = StepReport::default();
         let ins = &self.ins;
         let inc = self.imu.checked(imu, || at_rest_increment(ins, imu.dt), &mut report.refused);
+        let inc = self.mount.rotate(&inc);
         if matches!(self.phase, Phase::Aligning(_)) {
             self.align_step(&inc, imu.dt, &mut report);
             self.fault = !report.refused.is_empty();

@@ -12,6 +12,9 @@ pub struct PvtFix {
     pub pos: Geodetic,
     /// Antenna NED velocity (m/s).
     pub v_ned: Vector3<f64>,
+    /// The receiver's own 1-sigma of this fix: horizontal per axis (m), vertical (m), velocity
+    /// per axis (m/s); 0 = use the parameters.
+    pub sd: [f64; 3],
 }
 
 impl PvtFix {
@@ -21,6 +24,8 @@ impl PvtFix {
         let finite = [p.lat, p.lon, p.alt].iter().chain(self.v_ned.iter()).all(|v| v.is_finite());
         if !finite {
             Some("non-finite GNSS PVT".into())
+        } else if !self.sd.iter().all(|v| v.is_finite() && *v >= 0.0) {
+            Some(format!("GNSS PVT sigmas gps_sd_h/alt/vel {:?} must be finite and not negative", self.sd))
         } else if p.lat.abs() > std::f64::consts::FRAC_PI_2 || p.lon.abs() > std::f64::consts::PI + 1e-9 {
             Some(format!(
                 "GNSS PVT latitude/longitude {:.6}/{:.6} deg out of range",

@@ -1,9 +1,10 @@
 //! Mechanization of one step: the IMU sample checked (a refused one replaced by the last good
 //! one), the sensor-bias estimates removed, the strapdown advanced.
 
+use crate::attitude::{dcm_from_euler, Euler};
 use crate::earth::{earth_rate_ned, gravity_ned};
 use crate::ins::{ImuIncrement, NavState, StepKinematics, Strapdown};
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 /// Largest angular rate accepted from the IMU (rad/s); beyond it a sample is refused.
 pub const MAX_ANGULAR_RATE: f64 = 100.0;
@@ -49,6 +50,29 @@ impl ImuGuard {
     /// IMU samples refused so far.
     pub fn refused(&self) -> i32 {
         self.refused
+    }
+}
+
+/// The IMU's mounting: the rotation from its sensor axes to the body axes.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Mount {
+    /// C_sb (v_b = C_sb v_s); `None` when the sensor is the body.
+    c_sb: Option<Matrix3<f64>>,
+}
+
+impl Mount {
+    /// The mounting of sensor axes turned from the body by `e` (Z-Y-X): C_sb = Rz Ry Rx.
+    pub fn new(e: &Euler) -> Self {
+        let identity = e.roll == 0.0 && e.pitch == 0.0 && e.yaw == 0.0;
+        Mount { c_sb: (!identity).then(|| dcm_from_euler(e)) }
+    }
+
+    /// A sensor-axes sample rotated into body axes.
+    pub fn rotate(&self, inc: &ImuIncrement) -> ImuIncrement {
+        match &self.c_sb {
+            None => *inc,
+            Some(c) => ImuIncrement { dtheta: c * inc.dtheta, dvel: c * inc.dvel, dt: inc.dt },
+        }
     }
 }
 
@@ -105,4 +129,50 @@ pub fn check_imu(imu: &ImuIncrement) -> Result<(), String> {
         return Err(format!("specific force {f:.3e} m/s^2 exceeds {MAX_SPECIFIC_FORCE} m/s^2"));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mount_rotates_sensor_axes_into_body_axes() {
+        // Sensor turned from the body by yaw -90 deg then roll 180 deg (the walk's IMU): its x
+        // axis is the body's -y, its y axis the body's -x, its z axis the body's -z.
+        let d = f64::to_radians;
+        let m = Mount::new(&Euler { roll: d(180.0), pitch: 0.0, yaw: d(-90.0) });
+        let inc = ImuIncrement {
+            dtheta: Vector3::new(1.0, 2.0, 3.0),
+            dvel: Vector3::new(-0.5, 0.0, 9.8),
+            dt: 0.01,
+        };
+        let b = m.rotate(&inc);
+        assert!((b.dtheta - Vector3::new(-2.0, -1.0, -3.0)).norm() < 1e-12, "{}", b.dtheta);
+        assert!((b.dvel - Vector3::new(0.0, 0.5, -9.8)).norm() < 1e-12, "{}", b.dvel);
+        assert_eq!(b.dt, inc.dt);
+        // No mounting: the sample as it is, bit for bit.
+        assert_eq!(Mount::new(&Euler { roll: 0.0, pitch: 0.0, yaw: 0.0 }).rotate(&inc), inc);
+    }
+
+    #[test]
+    fn refused_sample_is_replaced_by_the_last_good_one_rescaled() {
+        let mut g = ImuGuard::default();
+        let good = ImuIncrement {
+            dtheta: Vector3::new(1e-3, 0.0, 0.0),
+            dvel: Vector3::new(0.0, 0.0, -0.098),
+            dt: 0.01,
+        };
+        let mut refused = Vec::new();
+        assert_eq!(g.checked(&good, || unreachable!(), &mut refused), good);
+        let bad = ImuIncrement { dtheta: Vector3::new(f64::NAN, 0.0, 0.0), dvel: Vector3::zeros(), dt: 0.02 };
+        let got = g.checked(&bad, || unreachable!(), &mut refused);
+        assert_eq!((got.dtheta.x, got.dvel.z, got.dt), (2e-3, -0.196, 0.02));
+        assert_eq!((g.refused(), refused.len()), (1, 1));
+        let fast = ImuIncrement { dtheta: Vector3::new(1.01 * MAX_ANGULAR_RATE * 0.01, 0.0, 0.0), ..good };
+        assert!(check_imu(&fast).is_err());
+        let hard = ImuIncrement { dvel: Vector3::new(0.0, 0.0, 1.01 * MAX_SPECIFIC_FORCE * 0.01), ..good };
+        assert!(check_imu(&hard).is_err());
+        let just = ImuIncrement { dtheta: Vector3::new(0.99 * MAX_ANGULAR_RATE * 0.01, 0.0, 0.0), ..good };
+        assert!(check_imu(&just).is_ok());
+    }
 }

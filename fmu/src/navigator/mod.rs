@@ -21,7 +21,7 @@ mod mechanize;
 mod phase;
 mod solution;
 
-pub use config::{ConfigError, ImuInput, InitialState, Mode, NavConfig, SensorModel};
+pub use config::{Alignment, ConfigError, ImuInput, InitialState, Mode, NavConfig, SensorModel};
 pub use engine::{Navigator, StepReport};
 pub use inputs::{Aiding, PvtFix};
 pub use mechanize::{MAX_ANGULAR_RATE, MAX_SPECIFIC_FORCE};

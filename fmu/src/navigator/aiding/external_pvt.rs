@@ -7,16 +7,37 @@ use crate::navigator::inputs::PvtFix;
 use nalgebra::{Matrix3, Vector3};
 
 /// The loose-coupling fix and bias model of an external PVT fix under the sensor model `s`.
+/// The receiver's own sigmas of the fix are used where it gives them (non-zero).
 pub fn external_fix(pvt: &PvtFix, s: &SensorModel) -> (LooseFix, BiasModel) {
-    let pos_cov = Matrix3::from_diagonal(&Vector3::new(
-        s.gps_pos_sd.powi(2),
-        s.gps_pos_sd.powi(2),
-        s.gps_alt_sd.powi(2),
-    ));
-    let vel_cov = Matrix3::identity() * s.gps_vel_sd.powi(2);
+    let or = |reported: f64, parameter: f64| if reported > 0.0 { reported } else { parameter };
+    let h = or(pvt.sd[0], s.gps_pos_sd);
+    let v = or(pvt.sd[1], s.gps_alt_sd);
+    let pos_cov = Matrix3::from_diagonal(&Vector3::new(h.powi(2), h.powi(2), v.powi(2)));
+    let vel_cov = Matrix3::identity() * or(pvt.sd[2], s.gps_vel_sd).powi(2);
     // The bias is as much larger vertically as the white error is.
     let ratio = s.gps_alt_sd / s.gps_pos_sd;
     let sd = Vector3::new(s.gps_pos_bias_sd, s.gps_pos_bias_sd, s.gps_pos_bias_sd * ratio);
     let fix = LooseFix { pos: pvt.pos, v_ned: pvt.v_ned, pos_cov, vel_cov };
     (fix, BiasModel { sd, tau: s.gps_pos_bias_tau, source: Source::External })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::earth::Geodetic;
+
+    #[test]
+    fn reported_sigmas_replace_the_parameters_one_by_one() {
+        let mut s = crate::navigator::bank::tests::sensors();
+        (s.gps_pos_sd, s.gps_alt_sd, s.gps_vel_sd) = (3.0, 5.0, 0.1);
+        let pvt = |sd| PvtFix { pos: Geodetic::new(0.5, 0.2, 10.0), v_ned: Vector3::zeros(), sd };
+        let (f, _) = external_fix(&pvt([0.0; 3]), &s);
+        assert_eq!(f.pos_cov.diagonal(), Vector3::new(9.0, 9.0, 25.0));
+        assert!((f.vel_cov.diagonal() - Vector3::repeat(0.01)).norm() < 1e-15);
+        let (f, bias) = external_fix(&pvt([0.02, 0.0, 0.5]), &s);
+        assert!((f.pos_cov.diagonal() - Vector3::new(4e-4, 4e-4, 25.0)).norm() < 1e-15);
+        assert_eq!(f.vel_cov.diagonal(), Vector3::new(0.25, 0.25, 0.25));
+        assert_eq!(bias.source, Source::External);
+        assert!(pvt([-1.0, 0.0, 0.0]).problem().is_some() && pvt([f64::NAN, 0.0, 0.0]).problem().is_some());
+    }
 }
