@@ -4,6 +4,7 @@
 
 mod gnss_position;
 mod gnss_velocity;
+mod nhc;
 mod obs_list;
 mod pseudorange;
 mod pseudorange_rate;
@@ -11,6 +12,7 @@ mod zupt;
 
 pub use gnss_position::{antenna_offset, GnssPosition};
 pub use gnss_velocity::{antenna_velocity, GnssVelocity};
+pub use nhc::NonHolonomic;
 pub use obs_list::ObsList;
 pub use pseudorange::Pseudorange;
 pub use pseudorange_rate::PseudorangeRate;

@@ -3,7 +3,7 @@
 //! batch goes through the one gate and gate-watch policy of [`fuse_watched`].
 
 use super::aiding::{
-    external_fix, fuse_watched, fuse_zupt, init_clock, raw_fix, BiasModel, LooseFix, TightEpoch,
+    external_fix, fuse_nhc, fuse_watched, fuse_zupt, init_clock, raw_fix, BiasModel, LooseFix, TightEpoch,
 };
 use super::bank::Bank;
 use super::config::Mode;
@@ -26,11 +26,33 @@ impl Navigator {
         if let Some(pvt) = &aiding.pvt {
             self.external_pvt(pvt, report);
         }
-        if aiding.zupt && self.config.mode != Mode::FreeInertial {
+        if self.config.mode == Mode::FreeInertial {
+            self.zupt.moving();
+            return;
+        }
+        let auto = self.config.zupt_auto && self.standstill.at_rest(self.time, self.ins.state.v_ned.norm());
+        if aiding.zupt || auto {
             self.zupt_update();
         } else {
             self.zupt.moving();
+            if let Some(sd) = self.config.nhc_sd {
+                self.nhc_update(sd);
+            }
         }
+    }
+
+    /// The land-vehicle constraint, at the ZUPT rate while moving.
+    fn nhc_update(&mut self, sd: f64) {
+        if !self.nhc.due(self.time) {
+            return;
+        }
+        let ctx = self.context();
+        let gate = self.config.gate_sigma;
+        let fused = match &mut self.bank {
+            Bank::Loose(f) => fuse_nhc(f, &ctx, gate, sd),
+            Bank::Tight(f) => fuse_nhc(f, &ctx, gate, sd),
+        };
+        self.tally(fused.all);
     }
 
     /// INS antenna ECEF position, the starting point of the least-squares fix.
@@ -57,6 +79,9 @@ impl Navigator {
         let start = if self.ins.state.pos.alt.abs() < 1.0e6 { self.antenna_ecef() } else { Vector3::zeros() };
         let fix = solve(&clean, start, self.config.elevation_mask, &self.range_model());
         self.gnss.record(fix.as_ref().ok());
+        if let Ok(f) = &fix {
+            self.standstill.gnss_speed(self.time, f.v_ned.xy().norm());
+        }
         let recovered = match self.config.mode {
             Mode::FreeInertial => false,
             Mode::Uncoupled | Mode::Loose => match fix {
@@ -82,6 +107,7 @@ impl Navigator {
             }
             return;
         }
+        self.standstill.gnss_speed(self.time, pvt.v_ned.xy().norm());
         if loose {
             let (fix, model) = external_fix(pvt, &self.config.sensors);
             if self.loose_update(&fix, &model) {

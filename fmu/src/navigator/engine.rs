@@ -2,7 +2,7 @@
 //! (aligning or navigating), the aiding valid now, the closed-loop feedback, the mechanization
 //! and the covariance prediction.
 
-use super::aiding::{Source, ZuptSchedule};
+use super::aiding::{NhcSchedule, Source, ZuptSchedule};
 use super::alignment::Aligner;
 use super::bank::Bank;
 use super::channels::Channels;
@@ -13,6 +13,7 @@ use super::inputs::Aiding;
 use super::mechanize::{at_rest_increment, mechanize, ImuGuard, Mount, SensorBias};
 use super::phase::Phase;
 use super::solution::GnssOutput;
+use super::standstill::Standstill;
 use crate::attitude::{dcm_from_euler, Quat};
 use crate::filter::nav_error::correct;
 use crate::ins::{ImuIncrement, NavState, Strapdown};
@@ -44,6 +45,8 @@ pub struct Navigator {
     pub(super) time: f64,
     pub(super) last_aided: Option<f64>,
     pub(super) zupt: ZuptSchedule,
+    pub(super) nhc: NhcSchedule,
+    pub(super) standstill: Standstill,
     pub(super) fault: bool,
     pub(super) meas_accepted: i32,
     pub(super) meas_rejected: i32,
@@ -86,6 +89,8 @@ impl Navigator {
             time: 0.0,
             last_aided: None,
             zupt: ZuptSchedule::default(),
+            nhc: NhcSchedule::default(),
+            standstill: Standstill::default(),
             fault: false,
             meas_accepted: 0,
             meas_rejected: 0,
@@ -149,6 +154,7 @@ impl Navigator {
         self.zupt.add(&corrected.dtheta, corrected.dt);
         self.bank.predict(&before, &k);
         self.time += inc.dt;
+        self.standstill.add(&corrected, self.time);
     }
 
     /// Add a batch's tally to the counters; an accepted scalar makes the solution aided.

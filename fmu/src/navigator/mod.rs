@@ -20,6 +20,7 @@ mod inputs;
 mod mechanize;
 mod phase;
 mod solution;
+mod standstill;
 
 pub use config::{Alignment, ConfigError, ImuInput, InitialState, Mode, NavConfig, SensorModel};
 pub use engine::{Navigator, StepReport};

@@ -5,12 +5,14 @@
 
 mod external_pvt;
 mod loose_fix;
+mod nhc;
 mod raw_loose;
 mod raw_tight;
 mod zupt;
 
 pub use external_pvt::external_fix;
 pub use loose_fix::{BiasModel, LooseFix, Source};
+pub use nhc::{fuse_nhc, NhcSchedule};
 pub use raw_loose::raw_fix;
 pub use raw_tight::{init_clock, TightEpoch};
 pub use zupt::{fuse_zupt, ZuptSchedule};

@@ -1,0 +1,69 @@
+//! The land-vehicle aiding of the navigator through its public API: the non-holonomic
+//! constraint and standstill detection, on the crate's own exact scene.
+
+#[path = "../benches/scene/mod.rs"]
+mod scene;
+
+use gpsins::earth::{earth_rate_ned, gravity_ned};
+use gpsins::ins::ImuIncrement;
+use gpsins::navigator::{Aiding, Mode, Navigator};
+use nalgebra::Vector3;
+
+/// Yaw error (deg) after flying `secs` with no GNSS, from a start 1 deg off in heading.
+fn yaw_error_after(secs: f64, nhc: bool) -> (f64, f64) {
+    let mut c = scene::config(Mode::Loose);
+    c.init.euler.yaw += 1f64.to_radians();
+    c.nhc_sd = nhc.then_some(0.1);
+    let mut nav = Navigator::new(c).expect("valid configuration");
+    let steps = (secs / scene::DT) as usize;
+    for _ in 0..steps {
+        nav.step(&scene::imu(), &Aiding::default());
+    }
+    let s = nav.solution();
+    let truth = scene::truth(steps as f64 * scene::DT).euler();
+    let err = (s.rpy.z - truth.yaw).to_degrees();
+    (err, s.att_sd.z.to_degrees())
+}
+
+#[test]
+fn the_constraint_finds_the_heading_of_a_vehicle_going_straight() {
+    // At 50 m/s a 1 deg heading error is a 0.87 m/s sideways body velocity: the constraint
+    // turns it into a heading correction; without it the error stays.
+    let (without, _) = yaw_error_after(20.0, false);
+    let (with, sd) = yaw_error_after(20.0, true);
+    assert!((without - 1.0).abs() < 0.05, "without the constraint: {without} deg");
+    assert!(with.abs() < 0.1, "with the constraint: {with} deg");
+    assert!(with.abs() < 3.0 * sd && sd < 0.2, "error {with} deg, 1-sigma {sd} deg");
+}
+
+/// A vehicle at rest in the scene's attitude and place: exact increments.
+fn at_rest() -> ImuIncrement {
+    let s = scene::truth(0.0);
+    let c_nb = s.q_nb.inverse();
+    let g = gravity_ned(scene::GRAVITY, &s.pos);
+    let dt = scene::DT;
+    ImuIncrement { dtheta: c_nb * earth_rate_ned(s.pos.lat) * dt, dvel: -(c_nb * g) * dt, dt }
+}
+
+/// Velocity error (m/s) after `secs` at rest from a 0.3 m/s north error, and the scalars fused.
+fn velocity_error_at_rest(secs: f64, auto: bool) -> (f64, i32) {
+    let mut c = scene::config(Mode::Loose);
+    c.init.v_ned = Vector3::new(0.3, 0.0, 0.0);
+    c.zupt_auto = auto;
+    let mut nav = Navigator::new(c).expect("valid configuration");
+    for _ in 0..(secs / scene::DT) as usize {
+        nav.step(&at_rest(), &Aiding::default());
+    }
+    let s = nav.solution();
+    (s.v_ned.norm(), s.meas_accepted)
+}
+
+#[test]
+fn standstill_is_found_from_the_imu_and_fused_at_the_zupt_rate() {
+    let (err, fused) = velocity_error_at_rest(3.0, true);
+    assert!(err < 0.01, "velocity error {err} m/s at rest with zupt_auto");
+    // Quiet after 0.5 s, then 6 scalars (zero velocity and rate) at 10 Hz for 2.5 s.
+    assert!((140..=160).contains(&fused), "{fused} scalars fused");
+    let (err, fused) = velocity_error_at_rest(3.0, false);
+    assert!(err > 0.25 && fused == 0, "without detection: {err} m/s, {fused} fused");
+}
