@@ -234,10 +234,14 @@ fn every_parameter_declares_its_range_and_values_outside_it_are_refused_by_name(
                 failures.push(format!("{} = {x}: message lacks the name and {range}: {msg:?}", p.name));
             }
         }
-        // The declared bounds themselves are accepted.
+        // The declared bounds themselves are accepted (in-motion alignment, align = 2, in an
+        // aided mode: the one constraint between two parameters).
         for x in [lo, hi] {
             let i = fmu.instantiate("param", &fmu.guid).expect("instantiate");
             assert_eq!(i.enter_init(), OK);
+            if p.name == "align" {
+                assert_eq!(i.set_ints(&["mode"], &[2]), OK);
+            }
             match p.ty {
                 Type::Real => i.set_real_vrs(&[p.vr], &[x]),
                 _ => i.set_int_vrs(&[p.vr], &[x as c_int]),
