@@ -12,7 +12,7 @@ pub fn html() -> String {
     for (group, causality) in
         [("Parameters", Causality::Parameter), ("Inputs", Causality::Input), ("Outputs", Causality::Output)]
     {
-        rows.push_str(&format!("<h2>{group}</h2>\n<table>\n<tr><th>name</th><th>type</th><th>unit</th><th>start</th><th>range</th><th>meaning</th></tr>\n"));
+        rows.push_str(&format!("<h2>{group}</h2>\n<table>\n<tr><th>name</th><th>type</th><th>unit</th><th>start</th><th>range</th><th>meaning</th><th>group</th></tr>\n"));
         for v in VARIABLES.iter().filter(|v| v.causality == causality) {
             let ty = match v.ty {
                 VarType::Real => "Real",
@@ -24,11 +24,12 @@ pub fn html() -> String {
                 _ => String::new(),
             };
             rows.push_str(&format!(
-                "<tr><td><code>{}</code></td><td>{ty}</td><td>{}</td><td>{}</td><td>{range}</td><td>{}</td></tr>\n",
+                "<tr><td><code>{}</code></td><td>{ty}</td><td>{}</td><td>{}</td><td>{range}</td><td>{}</td><td>{}</td></tr>\n",
                 escape(v.name),
                 escape(v.unit.unwrap_or("")),
                 v.start.map(|s| s.to_string()).unwrap_or_default(),
-                escape(v.description)
+                escape(v.description),
+                v.group.name()
             ));
         }
         rows.push_str("</table>\n");

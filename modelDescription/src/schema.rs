@@ -147,6 +147,30 @@ struct ScalarVariable {
     initial: Option<&'static str>,
     #[serde(rename = "$value")]
     ty: TypeElement,
+    #[serde(rename = "Annotations")]
+    annotations: Annotations,
+}
+
+/// `<Annotations><Tool name="gpsins"><Group name="..."/></Tool></Annotations>`: the variable's
+/// group, in the vendor annotation FMI 2.0 allows on every ScalarVariable.
+#[derive(Serialize)]
+struct Annotations {
+    #[serde(rename = "Tool")]
+    tool: Tool,
+}
+
+#[derive(Serialize)]
+struct Tool {
+    #[serde(rename = "@name")]
+    name: &'static str,
+    #[serde(rename = "Group")]
+    group: GroupElement,
+}
+
+#[derive(Serialize)]
+struct GroupElement {
+    #[serde(rename = "@name")]
+    name: &'static str,
 }
 
 #[derive(Serialize)]
@@ -238,6 +262,9 @@ fn scalar(vr: usize, v: &Variable) -> ScalarVariable {
             Initial::Calculated => "calculated",
         }),
         ty,
+        annotations: Annotations {
+            tool: Tool { name: MODEL_IDENTIFIER, group: GroupElement { name: v.group.name() } },
+        },
     }
 }
 
@@ -332,5 +359,15 @@ mod tests {
         assert!(x.contains(&format!("<Unknown index=\"{first}\" dependencies=\"\"/>")));
         assert!(x.contains("<Integer start=\"0\" min=\"0\" max=\"3\"/>"));
         assert!(x.contains("<Boolean start=\"false\"/>"));
+    }
+
+    #[test]
+    fn every_variable_carries_its_group_after_its_type() {
+        let x = xml().unwrap();
+        assert_eq!(x.matches("<Tool name=\"gpsins\">").count(), VARIABLES.len());
+        let at = x.find("name=\"imu_dvel_z\"").unwrap();
+        let element = &x[at..at + x[at..].find("</ScalarVariable>").unwrap()];
+        let (ty, group) = (element.find("<Real").unwrap(), element.find("<Annotations>").unwrap());
+        assert!(ty < group && element.contains("<Group name=\"imu_increments\"/>"), "{element}");
     }
 }

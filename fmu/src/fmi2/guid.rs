@@ -51,6 +51,7 @@ const fn digest(seed: u64) -> u64 {
         h = fnv_f64(h, v.min);
         h = fnv_f64(h, v.max);
         h = fnv_str(h, v.unit);
+        h = fnv(h, v.group.name().as_bytes());
         i += 1;
     }
     let mut u = 0;

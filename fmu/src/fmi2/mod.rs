@@ -4,6 +4,7 @@
 
 pub mod abi;
 mod bindings;
+pub mod groups;
 pub mod guid;
 mod instance;
 mod logger;
@@ -11,6 +12,7 @@ mod state_blob;
 pub mod types;
 pub mod variables;
 
+pub use groups::Group;
 pub use guid::GUID;
 pub use instance::{FmiState, Instance};
 pub use variables::{Causality, Initial, VarType, Variability, Variable, LOG_CATEGORIES, UNITS, VARIABLES};

@@ -1,6 +1,9 @@
 //! The variable table: every FMI variable, its type, causality, unit, start and range. It is
 //! the single source of truth: modelDescription.xml and the GUID are generated from it, and the
-//! value reference of a variable is its index in [`VARIABLES`].
+//! value reference of a variable is its index in [`VARIABLES`]. The table is written in
+//! sections, one per [`Group`]; a variable's group is its section's.
+
+pub use super::groups::Group;
 
 /// FMI base type of a variable.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -69,6 +72,8 @@ pub struct Variable {
     pub min: Option<f64>,
     /// Largest valid value.
     pub max: Option<f64>,
+    /// What the variable is for (set by its section of the table).
+    pub group: Group,
 }
 
 impl Variable {
@@ -84,6 +89,7 @@ impl Variable {
             unit: None,
             min: None,
             max: None,
+            group: Group::Parameters,
         }
     }
 
@@ -231,8 +237,12 @@ const G: f64 = 1.0e9; // a generous upper bound for non-negative noise figures
 /// Smallest measurement noise accepted: a zero would make the filter singular where it is used.
 const POSITIVE: f64 = 1.0e-6;
 
-const BASE: &[Variable] = &[
+/// The table before the channels, in sections. (Not reformatted, so that a section reads as
+/// a flat list and adding a variable is a one-line change.)
+#[rustfmt::skip]
+const SECTIONS: &[(Group, &[Variable])] = &[
     // Parameters.
+    (Group::Parameters, &[
     Variable::param_int(
         "mode",
         0,
@@ -313,19 +323,25 @@ const BASE: &[Variable] = &[
     Variable::param("lever_z", "m", 0.0, -100.0, 100.0, "GNSS antenna from the IMU, body z"),
     Variable::param_plain("gate_sigma", 5.0, 0.0, 1000.0, "innovation gate in standard deviations, 0 = off")
         .tunable(),
+    ]),
     // Inputs.
+    (Group::ImuIncrements, &[
     Variable::input("imu_dtheta_x", "rad", "angular increment over [t, t+h], body x"),
     Variable::input("imu_dtheta_y", "rad", "angular increment over [t, t+h], body y"),
     Variable::input("imu_dtheta_z", "rad", "angular increment over [t, t+h], body z"),
     Variable::input("imu_dvel_x", "m/s", "specific-force increment over [t, t+h], body x"),
     Variable::input("imu_dvel_y", "m/s", "specific-force increment over [t, t+h], body y"),
     Variable::input("imu_dvel_z", "m/s", "specific-force increment over [t, t+h], body z"),
+    ]),
+    (Group::ImuRates, &[
     Variable::input("imu_gyro_x", "rad/s", "angular rate w.r.t. inertial space, body x"),
     Variable::input("imu_gyro_y", "rad/s", "angular rate w.r.t. inertial space, body y"),
     Variable::input("imu_gyro_z", "rad/s", "angular rate w.r.t. inertial space, body z"),
     Variable::input("imu_accel_x", "m/s2", "specific force, body x"),
     Variable::input("imu_accel_y", "m/s2", "specific force, body y"),
     Variable::input("imu_accel_z", "m/s2", "specific force, body z"),
+    ]),
+    (Group::ExternalPvt, &[
     Variable::input_int("gps_fix", "changes on every new PVT fix"),
     Variable::input("gps_lat", "deg", "GNSS antenna latitude"),
     Variable::input("gps_lon", "deg", "GNSS antenna longitude"),
@@ -333,9 +349,15 @@ const BASE: &[Variable] = &[
     Variable::input("gps_vn", "m/s", "GNSS north velocity"),
     Variable::input("gps_ve", "m/s", "GNSS east velocity"),
     Variable::input("gps_vd", "m/s", "GNSS down velocity"),
+    ]),
+    (Group::RawChannels, &[
     Variable::input_int("gnss_epoch", "changes on every new raw-measurement epoch"),
+    ]),
+    (Group::Zupt, &[
     Variable::input_bool("zupt", "the vehicle is known to be at rest"),
+    ]),
     // Outputs.
+    (Group::Solution, &[
     Variable::output("nav_lat", "deg", "latitude of the IMU"),
     Variable::output("nav_lon", "deg", "longitude of the IMU"),
     Variable::output("nav_alt", "m", "ellipsoidal height of the IMU"),
@@ -345,6 +367,8 @@ const BASE: &[Variable] = &[
     Variable::output("nav_roll", "deg", "roll"),
     Variable::output("nav_pitch", "deg", "pitch"),
     Variable::output("nav_yaw", "deg", "yaw (true heading) in (-180, 180]"),
+    ]),
+    (Group::Sigmas, &[
     Variable::output("nav_sd_n", "m", "north position 1-sigma"),
     Variable::output("nav_sd_e", "m", "east position 1-sigma"),
     Variable::output("nav_sd_d", "m", "down position 1-sigma"),
@@ -354,15 +378,23 @@ const BASE: &[Variable] = &[
     Variable::output("nav_sd_roll", "deg", "roll 1-sigma"),
     Variable::output("nav_sd_pitch", "deg", "pitch 1-sigma"),
     Variable::output("nav_sd_yaw", "deg", "yaw 1-sigma"),
+    ]),
+    (Group::Biases, &[
     Variable::output("nav_gyro_bias_x", "rad/s", "estimated gyro bias, body x"),
     Variable::output("nav_gyro_bias_y", "rad/s", "estimated gyro bias, body y"),
     Variable::output("nav_gyro_bias_z", "rad/s", "estimated gyro bias, body z"),
     Variable::output("nav_accel_bias_x", "m/s2", "estimated accelerometer bias, body x"),
     Variable::output("nav_accel_bias_y", "m/s2", "estimated accelerometer bias, body y"),
     Variable::output("nav_accel_bias_z", "m/s2", "estimated accelerometer bias, body z"),
+    ]),
+    (Group::Clock, &[
     Variable::output("nav_clock_bias", "m", "estimated receiver clock bias"),
     Variable::output("nav_clock_drift", "m/s", "estimated receiver clock drift"),
+    ]),
+    (Group::Status, &[
     Variable::output_int("nav_status", "0 initializing, 1 aided, 2 coasting, 3 fault"),
+    ]),
+    (Group::GnssFix, &[
     Variable::output_bool("gnss_valid", "a GNSS-only fix was computed at the last epoch"),
     Variable::output("gnss_lat", "deg", "GNSS-only antenna latitude at the last epoch"),
     Variable::output("gnss_lon", "deg", "GNSS-only antenna longitude at the last epoch"),
@@ -374,10 +406,15 @@ const BASE: &[Variable] = &[
     Variable::output_plain("gnss_hdop", "horizontal dilution of precision"),
     Variable::output_plain("gnss_vdop", "vertical dilution of precision"),
     Variable::output_int("gnss_sats", "satellites in the GNSS-only fix"),
+    ]),
+    (Group::TightUpdate, &[
     Variable::output_int("sats_used", "satellites fused in the last tightly coupled update"),
+    ]),
+    (Group::Counters, &[
     Variable::output_int("meas_accepted", "cumulative scalar measurements fused"),
     Variable::output_int("meas_rejected", "cumulative scalar measurements refused by the gate or as invalid"),
     Variable::output_int("imu_refused", "cumulative IMU samples refused as non-finite or impossible"),
+    ]),
 ];
 
 /// The variables of GNSS channel K (1-based), in [`CHANNEL_FIELDS`] order.
@@ -417,27 +454,48 @@ const CHANNEL_TABLE: [[Variable; CHANNEL_FIELDS.len()]; CHANNELS] = [
     channel!(12),
 ];
 
+/// Number of variables before the channels (every section).
+const SECTIONED: usize = {
+    let mut n = 0;
+    let mut s = 0;
+    while s < SECTIONS.len() {
+        n += SECTIONS[s].1.len();
+        s += 1;
+    }
+    n
+};
+
 /// Number of variables.
-pub const N_VARIABLES: usize = BASE.len() + CHANNELS * CHANNEL_FIELDS.len();
+pub const N_VARIABLES: usize = SECTIONED + CHANNELS * CHANNEL_FIELDS.len();
 
 /// Value reference of the first channel variable (`sv1_valid`).
-pub const CHANNEL_BASE: usize = BASE.len();
+pub const CHANNEL_BASE: usize = SECTIONED;
 
 /// Every variable; the value reference is the index. (The const table is for compile-time
 /// lookups and the GUID; run-time code reads [`VARIABLES`].)
 #[allow(clippy::large_const_arrays)] // needed at compile time; run-time code uses the static
 pub const TABLE: [Variable; N_VARIABLES] = {
-    let mut out = [BASE[0]; N_VARIABLES];
+    let mut out = [SECTIONS[0].1[0]; N_VARIABLES];
     let mut i = 0;
-    while i < BASE.len() {
-        out[i] = BASE[i];
-        i += 1;
+    let mut s = 0;
+    while s < SECTIONS.len() {
+        let (group, vars) = SECTIONS[s];
+        let mut j = 0;
+        while j < vars.len() {
+            out[i] = vars[j];
+            out[i].group = group;
+            i += 1;
+            j += 1;
+        }
+        s += 1;
     }
     let mut k = 0;
     while k < CHANNELS {
         let mut f = 0;
         while f < CHANNEL_FIELDS.len() {
-            out[BASE.len() + k * CHANNEL_FIELDS.len() + f] = CHANNEL_TABLE[k][f];
+            let at = SECTIONED + k * CHANNEL_FIELDS.len() + f;
+            out[at] = CHANNEL_TABLE[k][f];
+            out[at].group = Group::RawChannels;
             f += 1;
         }
         k += 1;
