@@ -3,7 +3,10 @@
 //! Every packet starts with a 4-byte magic, a `u16` version (1) and a `u16` of flags, then a
 //! `u64` sequence number and the `f64` time. Then come fixed lists of fields, each `f64` or
 //! `i32` (Booleans as `i32`, 0 false, anything else true), named after the FMU variables they
-//! carry. A change of layout changes the version.
+//! carry: the fields are the variables of groups of the FMU's variable table
+//! ([`SENSOR_GROUPS`], [`NAV_GROUPS`]), so the layout follows the table. A change of layout
+//! (a variable added to one of these groups) changes the sizes below and must change the
+//! version; `gpsins-hil layout` prints the layouts as JSON.
 //!
 //! Sensor packet (`GPIS`, master to FMU), 1004 bytes:
 //!
@@ -15,12 +18,12 @@
 //! | 8 | `u64` | sequence number, increasing by 1 per packet |
 //! | 16 | `f64` | t: communication point (s) |
 //! | 24 | `f64` | h: step to take from t (s) |
-//! | 32 | 6 × `f64` | `imu_dtheta_x/y/z`, `imu_dvel_x/y/z` (with `--param imu_input=1`: `imu_gyro_x/y/z`, `imu_accel_x/y/z`) |
-//! | 80 | `i32` | `gps_fix` |
+//! | 32 | 6 × `f64` | group `imu_increments`: `imu_dtheta_x/y/z`, `imu_dvel_x/y/z` (with `--param imu_input=1`: `imu_gyro_x/y/z`, `imu_accel_x/y/z`) |
+//! | 80 | `i32` | group `external_pvt`: `gps_fix` |
 //! | 84 | 6 × `f64` | `gps_lat`, `gps_lon`, `gps_alt`, `gps_vn`, `gps_ve`, `gps_vd` |
-//! | 132 | `i32` | `gnss_epoch` |
+//! | 132 | `i32` | group `raw_channels`: `gnss_epoch` |
 //! | 136 | 12 × 72 bytes | channel K = 1..12: `i32 svK_valid`, `i32 svK_prn`, `f64 svK_pr`, `svK_prr`, `svK_x`, `svK_y`, `svK_z`, `svK_vx`, `svK_vy`, `svK_vz` |
-//! | 1000 | `i32` | `zupt` |
+//! | 1000 | `i32` | group `zupt`: `zupt` |
 //!
 //! Navigation packet (`GPIN`, FMU to master, one per accepted sensor packet), 184 bytes:
 //!
@@ -31,9 +34,11 @@
 //! | 6 | `u16` | flags: bit 0 the step returned fmi2Warning, bit 1 held-input steps filled a time gap before it |
 //! | 8 | `u64` | sequence number of the sensor packet answered |
 //! | 16 | `f64` | time the outputs describe (t + h) |
-//! | 24 | 9 × `f64` | `nav_lat`, `nav_lon`, `nav_alt`, `nav_vn`, `nav_ve`, `nav_vd`, `nav_roll`, `nav_pitch`, `nav_yaw` |
-//! | 96 | 9 × `f64` | `nav_sd_n`, `nav_sd_e`, `nav_sd_d`, `nav_sd_vn`, `nav_sd_ve`, `nav_sd_vd`, `nav_sd_roll`, `nav_sd_pitch`, `nav_sd_yaw` |
-//! | 168 | 4 × `i32` | `nav_status`, `meas_accepted`, `meas_rejected`, `imu_refused` |
+//! | 24 | 9 × `f64` | group `solution`: `nav_lat`, `nav_lon`, `nav_alt`, `nav_vn`, `nav_ve`, `nav_vd`, `nav_roll`, `nav_pitch`, `nav_yaw` |
+//! | 96 | 9 × `f64` | group `sigmas`: `nav_sd_n`, `nav_sd_e`, `nav_sd_d`, `nav_sd_vn`, `nav_sd_ve`, `nav_sd_vd`, `nav_sd_roll`, `nav_sd_pitch`, `nav_sd_yaw` |
+//! | 168 | 4 × `i32` | groups `status`, `counters`: `nav_status`, `meas_accepted`, `meas_rejected`, `imu_refused` |
+
+use gpsins::fmi2::{Group, VarType, Variable};
 
 /// Version of the layouts below.
 pub const VERSION: u16 = 1;
@@ -45,8 +50,6 @@ pub const NAV_MAGIC: [u8; 4] = *b"GPIN";
 pub const SENSOR_SIZE: usize = 1004;
 /// Size of a navigation packet.
 pub const NAV_SIZE: usize = 184;
-/// GNSS channels in a sensor packet.
-pub const CHANNELS: usize = 12;
 
 /// Type of a packet field.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -127,50 +130,29 @@ fn layout(magic: [u8; 4], has_step: bool, spec: Vec<(Ty, String)>) -> Layout {
     Layout { magic, has_step, size: offset, fields }
 }
 
-fn named<'a>(ty: Ty, names: &'a [&'a str]) -> impl Iterator<Item = (Ty, String)> + 'a {
-    names.iter().map(move |n| (ty, n.to_string()))
+/// The groups of the FMU's variable table a sensor packet carries after the IMU group, in
+/// packet order (each group's variables in table order).
+pub const SENSOR_GROUPS: [Group; 3] = [Group::ExternalPvt, Group::RawChannels, Group::Zupt];
+/// The groups a navigation packet carries, in packet order.
+pub const NAV_GROUPS: [Group; 4] = [Group::Solution, Group::Sigmas, Group::Status, Group::Counters];
+
+/// The fields of `groups`: Reals as `f64`, Integers and Booleans as `i32`.
+fn spec(groups: &[Group]) -> Vec<(Ty, String)> {
+    let ty = |v: &Variable| if v.ty == VarType::Real { Ty::F64 } else { Ty::I32 };
+    groups.iter().flat_map(|g| g.members()).map(|(_, v)| (ty(v), v.name.to_string())).collect()
 }
 
-/// The sensor packet layout; `imu_rates` names the IMU fields `imu_gyro_*`/`imu_accel_*`.
+/// The sensor packet layout; `imu_rates` carries the `imu_rates` group (`imu_gyro_*`,
+/// `imu_accel_*`) instead of the increments.
 pub fn sensor_layout(imu_rates: bool) -> Layout {
-    let imu: [&str; 6] = if imu_rates {
-        ["imu_gyro_x", "imu_gyro_y", "imu_gyro_z", "imu_accel_x", "imu_accel_y", "imu_accel_z"]
-    } else {
-        ["imu_dtheta_x", "imu_dtheta_y", "imu_dtheta_z", "imu_dvel_x", "imu_dvel_y", "imu_dvel_z"]
-    };
-    let mut spec: Vec<(Ty, String)> = named(Ty::F64, &imu).collect();
-    spec.push((Ty::I32, "gps_fix".into()));
-    spec.extend(named(Ty::F64, &["gps_lat", "gps_lon", "gps_alt", "gps_vn", "gps_ve", "gps_vd"]));
-    spec.push((Ty::I32, "gnss_epoch".into()));
-    for k in 1..=CHANNELS {
-        spec.push((Ty::I32, format!("sv{k}_valid")));
-        spec.push((Ty::I32, format!("sv{k}_prn")));
-        for q in ["pr", "prr", "x", "y", "z", "vx", "vy", "vz"] {
-            spec.push((Ty::F64, format!("sv{k}_{q}")));
-        }
-    }
-    spec.push((Ty::I32, "zupt".into()));
-    layout(SENSOR_MAGIC, true, spec)
+    let imu = if imu_rates { Group::ImuRates } else { Group::ImuIncrements };
+    let groups: Vec<Group> = std::iter::once(imu).chain(SENSOR_GROUPS).collect();
+    layout(SENSOR_MAGIC, true, spec(&groups))
 }
 
 /// The navigation packet layout.
 pub fn nav_layout() -> Layout {
-    let pose =
-        ["nav_lat", "nav_lon", "nav_alt", "nav_vn", "nav_ve", "nav_vd", "nav_roll", "nav_pitch", "nav_yaw"];
-    let sd = [
-        "nav_sd_n",
-        "nav_sd_e",
-        "nav_sd_d",
-        "nav_sd_vn",
-        "nav_sd_ve",
-        "nav_sd_vd",
-        "nav_sd_roll",
-        "nav_sd_pitch",
-        "nav_sd_yaw",
-    ];
-    let counters = ["nav_status", "meas_accepted", "meas_rejected", "imu_refused"];
-    let spec = named(Ty::F64, &pose).chain(named(Ty::F64, &sd)).chain(named(Ty::I32, &counters)).collect();
-    layout(NAV_MAGIC, false, spec)
+    layout(NAV_MAGIC, false, spec(&NAV_GROUPS))
 }
 
 fn f64_at(buf: &[u8], at: usize) -> f64 {
