@@ -4,14 +4,14 @@
 use crate::error::{io_at, Error, Result};
 use std::fs::File;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU32, Ordering};
-use std::time::{SystemTime, UNIX_EPOCH};
+use tempfile::TempDir;
 
 /// The extracted contents of an FMU.
 #[derive(Debug)]
 pub struct Unpacked {
     dir: PathBuf,
-    owned: bool,
+    /// The scratch folder an archive was extracted to, removed on drop (none for a folder).
+    _scratch: Option<TempDir>,
 }
 
 impl Unpacked {
@@ -26,43 +26,19 @@ impl Unpacked {
     }
 }
 
-impl Drop for Unpacked {
-    fn drop(&mut self) {
-        if self.owned {
-            let _ = std::fs::remove_dir_all(&self.dir);
-        }
-    }
-}
-
-static COUNTER: AtomicU32 = AtomicU32::new(0);
-
-/// A new, empty, private directory under the system's temporary directory.
-fn fresh_dir() -> Result<PathBuf> {
-    let base = std::env::temp_dir();
-    for _ in 0..16 {
-        let nanos = SystemTime::now().duration_since(UNIX_EPOCH).map(|d| d.subsec_nanos()).unwrap_or(0);
-        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-        let dir = base.join(format!("gpsins-hil-{}-{n}-{nanos:08x}", std::process::id()));
-        match std::fs::create_dir(&dir) {
-            Ok(()) => return Ok(dir),
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
-            Err(e) => return Err(io_at(&dir)(e)),
-        }
-    }
-    Err(Error::Io { path: base, source: std::io::Error::other("no fresh temporary directory name found") })
-}
-
 /// Open the FMU at `path`: extract a `.fmu` archive, or use a directory as it is.
 pub fn open(path: &Path) -> Result<Unpacked> {
     let meta = std::fs::metadata(path).map_err(io_at(path))?;
     let unpacked = if meta.is_dir() {
-        Unpacked { dir: path.to_path_buf(), owned: false }
+        Unpacked { dir: path.to_path_buf(), _scratch: None }
     } else {
         let file = File::open(path).map_err(io_at(path))?;
         let bad = |m: String| Error::Archive { path: path.to_path_buf(), message: m };
         let mut zip =
             zip::ZipArchive::new(file).map_err(|e| bad(format!("not a readable FMU archive: {e}")))?;
-        let unpacked = Unpacked { dir: fresh_dir()?, owned: true };
+        let scratch =
+            tempfile::Builder::new().prefix("gpsins-hil-").tempdir().map_err(io_at(&std::env::temp_dir()))?;
+        let unpacked = Unpacked { dir: scratch.path().to_path_buf(), _scratch: Some(scratch) };
         zip.extract(&unpacked.dir).map_err(|e| bad(format!("cannot extract: {e}")))?;
         unpacked
     };
@@ -93,7 +69,8 @@ mod tests {
 
     #[test]
     fn extracts_and_cleans_up() {
-        let dir = fresh_dir().unwrap();
+        let scratch = tempfile::tempdir().unwrap();
+        let dir = scratch.path();
         let fmu = dir.join("m.fmu");
         write_zip(&fmu, &[("modelDescription.xml", b"<x/>"), ("binaries/linux64/m.so", b"elf")]);
         let u = open(&fmu).unwrap();
@@ -104,14 +81,14 @@ mod tests {
         // A directory is used in place and left alone.
         let u = open(&extracted.parent().unwrap().join(dir.file_name().unwrap()));
         assert!(u.unwrap_err().to_string().contains("no modelDescription.xml"));
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
     fn clear_errors_for_missing_and_broken_archives() {
         let e = open(Path::new("/nonexistent/x.fmu")).unwrap_err().to_string();
         assert!(e.starts_with("/nonexistent/x.fmu: "), "{e}");
-        let dir = fresh_dir().unwrap();
+        let scratch = tempfile::tempdir().unwrap();
+        let dir = scratch.path();
         let junk = dir.join("junk.fmu");
         std::fs::write(&junk, b"this is not a zip archive").unwrap();
         let e = open(&junk).unwrap_err().to_string();
@@ -119,6 +96,5 @@ mod tests {
         let empty = dir.join("empty.fmu");
         write_zip(&empty, &[("readme.txt", b"hi")]);
         assert!(open(&empty).unwrap_err().to_string().contains("no modelDescription.xml"));
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -14,9 +14,9 @@ use std::io::BufWriter;
 
 /// `replay`: parse the log, step through it, write the outputs; returns the JSON summary line.
 pub fn run_replay(a: &ReplayArgs) -> Result<String> {
-    let fmu = Fmu::open(&a.fmu)?;
+    let fmu = Fmu::open(&a.common.fmu)?;
     let md = fmu.model();
-    resolve_params(md, &a.params)?;
+    resolve_params(md, &a.common.params)?;
     let log = SensorLog::read(&a.input, md)?;
     let names = a.outputs.clone().unwrap_or_else(|| md.output_names());
     let binding = Binding::resolve(md, &names, Role::Read, "output")?;
@@ -26,12 +26,12 @@ pub fn run_replay(a: &ReplayArgs) -> Result<String> {
     let opts = ReplayOptions {
         realtime: a.realtime,
         spin: a.spin,
-        params: a.params.clone(),
+        params: a.common.params.clone(),
         changed_only: a.changed_only,
-        logging_on: a.log,
+        logging_on: a.common.log,
         busy_wait: a.busy_wait,
     };
-    if a.busy_wait && a.rt.fifo_priority.is_some() && !rt_throttling_off() {
+    if a.busy_wait && a.common.fifo_priority.is_some() && !rt_throttling_off() {
         return Err(crate::error::Error::Usage(
             "--busy-wait with --rt-priority: a SCHED_FIFO thread that never sleeps is stopped by the \
              kernel's RT throttling (50 ms in every second by default); turn it off first \
@@ -39,7 +39,7 @@ pub fn run_replay(a: &ReplayArgs) -> Result<String> {
                 .into(),
         ));
     }
-    a.rt.apply()?;
+    a.common.rt().apply()?;
     let summary = replay(&fmu, &log, &mut out, &opts)?;
     out.write_csv(BufWriter::with_capacity(1 << 20, file)).map_err(io_at(&a.output))?;
     Ok(crate::summary::replay_json(&summary, a.realtime, current_fifo_priority()))
@@ -52,19 +52,19 @@ fn rt_throttling_off() -> bool {
 
 /// `udp`: run the bridge; announces the bound address on stderr; returns the summary line.
 pub fn run_udp(a: &UdpArgs) -> Result<String> {
-    let fmu = Fmu::open(&a.fmu)?;
+    let fmu = Fmu::open(&a.common.fmu)?;
     let opts = UdpOptions {
         listen: a.listen.clone(),
         send: a.send.clone(),
-        params: a.params.clone(),
+        params: a.common.params.clone(),
         count: a.count,
         idle_timeout: a.idle_timeout,
         max_gap: a.max_gap,
-        logging_on: a.log,
+        logging_on: a.common.log,
         ..UdpOptions::default()
     };
     stop_on_signals();
-    a.rt.apply()?;
+    a.common.rt().apply()?;
     let summary = bridge(&fmu, &opts, |addr| eprintln!("gpsins-hil udp: listening on {addr}"))?;
     Ok(crate::summary::udp_json(&summary, current_fifo_priority()))
 }

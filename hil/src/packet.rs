@@ -155,6 +155,45 @@ pub fn nav_layout() -> Layout {
     layout(NAV_MAGIC, false, spec(&NAV_GROUPS))
 }
 
+impl Ty {
+    /// The type's name in the JSON layout.
+    pub fn name(self) -> &'static str {
+        match self {
+            Ty::F64 => "f64",
+            Ty::I32 => "i32",
+        }
+    }
+}
+
+impl Layout {
+    /// The layout as a JSON value: magic, header size, size, and the fields in packet order.
+    pub fn json(&self) -> serde_json::Value {
+        let fields: Vec<serde_json::Value> = self
+            .fields
+            .iter()
+            .map(|f| serde_json::json!({"name": f.name, "type": f.ty.name(), "offset": f.offset}))
+            .collect();
+        serde_json::json!({
+            "magic": String::from_utf8_lossy(&self.magic),
+            "header": if self.has_step { 32 } else { 24 },
+            "size": self.size,
+            "fields": fields,
+        })
+    }
+}
+
+/// Every layout of this version (`gpsins-hil layout`): the sensor packet with increments and
+/// with rates, and the navigation packet.
+pub fn layouts_json() -> String {
+    serde_json::json!({
+        "version": VERSION,
+        "sensor": sensor_layout(false).json(),
+        "sensor_rates": sensor_layout(true).json(),
+        "nav": nav_layout().json(),
+    })
+    .to_string()
+}
+
 fn f64_at(buf: &[u8], at: usize) -> f64 {
     let mut b = [0u8; 8];
     b.copy_from_slice(&buf[at..at + 8]);
@@ -266,6 +305,15 @@ mod tests {
         assert_eq!((n.size, n.count(Ty::F64), n.count(Ty::I32)), (NAV_SIZE, 18, 4));
         assert_eq!(n.fields[9].name, "nav_sd_n");
         assert_eq!(n.fields[18].offset, 168);
+        let json: serde_json::Value = serde_json::from_str(&layouts_json()).unwrap();
+        assert_eq!(
+            json["sensor"]["fields"][6],
+            serde_json::json!({"name": "gps_fix", "type": "i32", "offset": 80})
+        );
+        assert_eq!(
+            (json["nav"]["size"].as_u64(), json["sensor_rates"]["magic"].as_str()),
+            (Some(184), Some("GPIS"))
+        );
     }
 
     #[test]

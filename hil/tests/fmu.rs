@@ -99,8 +99,9 @@ fn busy_wait_under_sched_fifo_needs_rt_throttling_off() {
         input.display(),
         dir.join("out.csv").display()
     );
-    let argv: Vec<String> = line.split_whitespace().map(String::from).collect();
-    let gpsins_hil::cli::Command::Replay(args) = gpsins_hil::cli::parse(&argv).unwrap() else { panic!() };
+    let argv = std::iter::once("gpsins-hil").chain(line.split_whitespace());
+    let cli = <gpsins_hil::cli::Cli as clap::Parser>::try_parse_from(argv).unwrap();
+    let gpsins_hil::cli::Command::Replay(args) = cli.command else { panic!() };
     let e = gpsins_hil::commands::run_replay(&args).unwrap_err();
     assert!(e.to_string().contains("sched_rt_runtime_us"), "{e}");
     std::fs::remove_dir_all(&dir).ok();

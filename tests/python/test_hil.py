@@ -137,7 +137,7 @@ def test_mistakes_give_clear_errors_and_no_panic(hil_bin, fmu_path, tmp_path, sh
     bogus = tmp_path / "bogus.csv"
     bogus.write_text("time,imu_dtheta_x,bogus\n0,0,0\n0.01,,\n")
     cases = [
-        (["replay", "--fmu", str(fmu_path)], 2, "--input is required"),
+        (["replay", "--fmu", str(fmu_path)], 2, "required arguments were not provided:\n  --input"),
         ([*base[:2], str(tmp_path / "none.fmu"), *base[3:]], 1, "No such file"),
         ([*base[:2], str(log), *base[3:]], 1, "not a readable FMU archive"),
         ([*base[:4], str(bogus), *base[5:]], 1, "bogus.csv:1: column bogus (#2) is not a variable"),
