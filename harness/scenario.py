@@ -9,6 +9,7 @@ import numpy as np
 
 from harness.cosim import CosimRun, StepInputs, imu_only, run_fmu
 from harness.cosim.held import held_inputs, merge
+from harness.interface import DEFAULT_FMU
 from harness.scoring import NavErrors, metrics, nav_errors
 from harness.scoring.errors import wrap_deg
 from harness.truth import Trajectory
@@ -38,12 +39,13 @@ def aided_inputs(
     raw: bool = True,
     pvt: bool = False,
     zupt: np.ndarray | None = None,
+    fmu: str | Path = DEFAULT_FMU,
 ) -> StepInputs:
     """Per-step FMU inputs: the IMU increments, and from a `harness.gnss.GnssSimulation` the raw
     channels (`raw`) and/or the external receiver's PVT (`pvt`), held between epochs; `zupt` an
-    optional (N,) boolean of known-at-rest steps."""
+    optional (N,) boolean of known-at-rest steps; `fmu` names the IMU inputs."""
     n = tr.n_steps
-    parts = [imu_only(dtheta, dvel, tr.dt_imu)]
+    parts = [imu_only(dtheta, dvel, tr.dt_imu, fmu=fmu)]
     if gnss is not None and raw:
         parts.append(held_inputs(n, gnss.raw.index, gnss.raw.fmu_inputs()))
     if gnss is not None and pvt:
@@ -107,7 +109,7 @@ def run_and_score(
     progress: bool = False,
 ) -> RunResult:
     """Run the FMU on `inputs` (default: the truth's ideal IMU) and score it against `tr`."""
-    inputs = inputs if inputs is not None else imu_only(tr.dtheta, tr.dvel, tr.dt_imu)
+    inputs = inputs if inputs is not None else imu_only(tr.dtheta, tr.dvel, tr.dt_imu, fmu=fmu)
     run = run_fmu(fmu, params, inputs, progress=progress, label=name)
     errors = score(tr, run)
     return RunResult(

@@ -21,6 +21,7 @@ from fmpy import extract, fmi2, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
 from harness.cosim.inputs import StepInputs
+from harness.interface import interface
 from harness.progress import Progress
 
 #: FMI status codes.
@@ -50,53 +51,6 @@ class CosimRun:
     def __getitem__(self, name: str) -> np.ndarray:
         """Output series by name."""
         return self.outputs[name]
-
-
-#: Outputs collected by default.
-DEFAULT_OUTPUTS = (
-    "nav_lat",
-    "nav_lon",
-    "nav_alt",
-    "nav_vn",
-    "nav_ve",
-    "nav_vd",
-    "nav_roll",
-    "nav_pitch",
-    "nav_yaw",
-    "nav_sd_n",
-    "nav_sd_e",
-    "nav_sd_d",
-    "nav_sd_vn",
-    "nav_sd_ve",
-    "nav_sd_vd",
-    "nav_sd_roll",
-    "nav_sd_pitch",
-    "nav_sd_yaw",
-    "nav_gyro_bias_x",
-    "nav_gyro_bias_y",
-    "nav_gyro_bias_z",
-    "nav_accel_bias_x",
-    "nav_accel_bias_y",
-    "nav_accel_bias_z",
-    "nav_clock_bias",
-    "nav_clock_drift",
-    "nav_status",
-    "meas_accepted",
-    "meas_rejected",
-    "imu_refused",
-    "sats_used",
-    "gnss_valid",
-    "gnss_lat",
-    "gnss_lon",
-    "gnss_alt",
-    "gnss_vn",
-    "gnss_ve",
-    "gnss_vd",
-    "gnss_pdop",
-    "gnss_hdop",
-    "gnss_vdop",
-    "gnss_sats",
-)
 
 
 class _Group:
@@ -155,13 +109,16 @@ def run_fmu(
     fmu_path: str | Path,
     params: dict[str, float | int | bool],
     inputs: StepInputs,
-    outputs: tuple[str, ...] = DEFAULT_OUTPUTS,
+    outputs: tuple[str, ...] | None = None,
     start_time: float = 0.0,
     progress: bool = False,
     label: str = "co-simulation",
 ) -> CosimRun:
-    """Run the FMU over every step of `inputs` with `params`; return the output histories."""
+    """Run the FMU over every step of `inputs` with `params`; return the output histories
+    (`outputs`, default every output the FMU declares)."""
     inputs.check()
+    if outputs is None:
+        outputs = interface(fmu_path).outputs()
     md, unzipdir, owned = _extracted(fmu_path)
     variables = _variables(md)
     for name in list(params) + list(outputs):

@@ -3,19 +3,11 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
-#: Input names of the IMU in increment form (imu_input=0) and rate form (imu_input=1).
-IMU_INCREMENTS = (
-    "imu_dtheta_x",
-    "imu_dtheta_y",
-    "imu_dtheta_z",
-    "imu_dvel_x",
-    "imu_dvel_y",
-    "imu_dvel_z",
-)
-IMU_RATES = ("imu_gyro_x", "imu_gyro_y", "imu_gyro_z", "imu_accel_x", "imu_accel_y", "imu_accel_z")
+from harness.interface import DEFAULT_FMU, interface
 
 
 @dataclass
@@ -53,8 +45,15 @@ class StepInputs:
             raise ValueError(f"communication step {self.dt} must be positive and finite")
 
 
-def imu_only(dtheta: np.ndarray, dvel: np.ndarray, dt: float, rates: bool = False) -> StepInputs:
-    """Inputs carrying only the IMU, as increments (default) or as mean rates."""
-    names = IMU_RATES if rates else IMU_INCREMENTS
+def imu_only(
+    dtheta: np.ndarray,
+    dvel: np.ndarray,
+    dt: float,
+    rates: bool = False,
+    fmu: str | Path = DEFAULT_FMU,
+) -> StepInputs:
+    """Inputs carrying only the IMU, as increments (default) or as mean rates; the names are
+    the FMU's `imu_increments` or `imu_rates` group (angular columns, then specific force)."""
+    names = interface(fmu).names("imu_rates" if rates else "imu_increments")
     data = np.hstack([dtheta, dvel]) / (dt if rates else 1.0)
     return StepInputs(dt=dt, real={n: data[:, i] for i, n in enumerate(names)})

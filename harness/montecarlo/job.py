@@ -11,9 +11,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from harness.cosim import run_fmu
-from harness.cosim.driver import DEFAULT_OUTPUTS
 from harness.fmu_params import gnss_params
 from harness.gnss import GnssConfig, simulate_gnss
+from harness.interface import interface
 from harness.montecarlo.config import MODES, CampaignConfig
 from harness.montecarlo.draws import LevelSigmas, draw_run
 from harness.montecarlo.fix_nis import fix_nis
@@ -23,21 +23,9 @@ from harness.scoring import metrics
 from harness.sensors import apply_init_errors
 from harness.truth import Trajectory
 
-#: The FMU's 1-sigma outputs in the column order of the error series (pos NED, vel NED, att).
-SD_OUTPUTS = (
-    "nav_sd_n",
-    "nav_sd_e",
-    "nav_sd_d",
-    "nav_sd_vn",
-    "nav_sd_ve",
-    "nav_sd_vd",
-    "nav_sd_roll",
-    "nav_sd_pitch",
-    "nav_sd_yaw",
-)
-
-#: Outputs read from the FMU in a campaign run.
-OUTPUTS = DEFAULT_OUTPUTS + ("gnss_valid", "gnss_lat", "gnss_lon", "gnss_alt")
+#: The group of the FMU's 1-sigma outputs, in the column order of the error series (pos NED,
+#: vel NED, att).
+SD_GROUP = "sigmas"
 
 #: FMU status code of a fault.
 STATUS_FAULT = 3
@@ -122,18 +110,18 @@ def run_job(run: int, config: CampaignConfig, truth: Trajectory, fmu: FmuBlob) -
     imu = sigmas.imu_model().apply(truth.dtheta, truth.dvel, truth.dt_imu, draw.imu_seed)
     gnss_config = GnssConfig()
     gnss = simulate_gnss(truth, gnss_config, seed=draw.gnss_seed)
-    inputs = aided_inputs(truth, imu.dtheta, imu.dvel, gnss, raw=True)
+    path = fmu.local_path()
+    inputs = aided_inputs(truth, imu.dtheta, imu.dvel, gnss, raw=True, fmu=path)
     init_params = apply_init_errors(truth.at(0), draw.init)
     stride = max(int(round(config.stride_s / truth.dt_imu)), 1)
     outcome = RunOutcome(run=run, worker=f"{socket.gethostname()}:{os.getpid()}")
-    path = fmu.local_path()
     for mode in config.modes:
         t0 = time.perf_counter()
-        result = run_fmu(path, fmu_parameters(config, mode, init_params), inputs, OUTPUTS)
+        result = run_fmu(path, fmu_parameters(config, mode, init_params), inputs)
         fmu_s = time.perf_counter() - t0
         errors = score(truth, result)
         err = np.column_stack([errors.pos_ned, errors.vel_ned, errors.att])
-        sd = np.column_stack([result[name] for name in SD_OUTPUTS])
+        sd = np.column_stack([result[name] for name in interface(path).names(SD_GROUP)])
         nis_t, nis = fix_nis(result, gnss.raw, gnss_config)
         outcome.modes[mode] = ModeOutcome(
             figures=metrics(errors),

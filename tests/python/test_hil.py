@@ -3,6 +3,7 @@ bits; log replay, real-time pacing, and the UDP bridge with malformed and misord
 
 from __future__ import annotations
 
+import json
 import os
 import socket
 import struct
@@ -16,9 +17,9 @@ from fmpy import read_model_description
 from harness.cosim import imu_only, run_fmu
 from harness.fmu_params import gnss_params
 from harness.gnss import GnssConfig, simulate_gnss
-from harness.hil import NAV, SENSOR, Bridge, decode_nav, replay, sensor_packets, write_sensor_log
+from harness.hil import Bridge, decode_nav, replay, sensor_packets, write_sensor_log
 from harness.hil.binary import ROOT, hil_binary, param_args, replay_log
-from harness.hil.packets import SENSOR_FIELDS
+from harness.hil.packets import nav_fields, nav_struct, sensor_fields, sensor_struct
 from harness.scenario import aided_inputs, exact_init_params
 
 
@@ -154,19 +155,41 @@ def test_mistakes_give_clear_errors_and_no_panic(hil_bin, fmu_path, tmp_path, sh
     assert "init_lat" in run_cli(*base, "--param", "init_lat=100").stderr
 
 
-def test_packet_layouts_are_the_documented_ones():
-    assert SENSOR.size == 1004 and NAV.size == 184
-    names = [n for n, _ in SENSOR_FIELDS]
+def test_packet_layouts_are_the_documented_ones(hil_bin, fmu_path):
+    sensor, nav = sensor_struct(fmu=fmu_path), nav_struct(fmu=fmu_path)
+    assert sensor.size == 1004 and nav.size == 184
+    fields = sensor_fields(fmu=fmu_path)
+    names = [n for n, _ in fields]
     assert names[:6] == ["imu_dtheta_x", "imu_dtheta_y", "imu_dtheta_z"] + [
         "imu_dvel_x",
         "imu_dvel_y",
         "imu_dvel_z",
     ]
     assert names[6] == "gps_fix" and names[13] == "gnss_epoch" and names[-1] == "zupt"
-    offset = {n: struct.calcsize("<4sHHQdd" + "".join(c for _, c in SENSOR_FIELDS[:i]))
-              for i, (n, _) in enumerate(SENSOR_FIELDS)}  # fmt: skip
+    offset = {n: struct.calcsize("<4sHHQdd" + "".join(c for _, c in fields[:i]))
+              for i, (n, _) in enumerate(fields)}  # fmt: skip
     assert (offset["gps_fix"], offset["gnss_epoch"], offset["sv1_valid"]) == (80, 132, 136)
     assert (offset["sv2_valid"], offset["zupt"]) == (208, 1000)
+
+
+def test_python_packets_agree_with_the_rust_layouts(hil_bin, fmu_path):
+    done = subprocess.run([str(hil_bin), "layout"], capture_output=True, check=True)
+    rust = json.loads(done.stdout)
+    assert rust["version"] == 1
+    code = {"f64": "d", "i32": "i"}
+    for key, header, fields in [
+        ("sensor", "<4sHHQdd", sensor_fields(False, fmu_path)),
+        ("sensor_rates", "<4sHHQdd", sensor_fields(True, fmu_path)),
+        ("nav", "<4sHHQd", nav_fields(fmu_path)),
+    ]:
+        layout = rust[key]
+        ours = [
+            (n, c, struct.calcsize(header + "".join(k for _, k in fields[:i])))
+            for i, (n, c) in enumerate(fields)
+        ]
+        theirs = [(f["name"], code[f["type"]], f["offset"]) for f in layout["fields"]]
+        assert ours == theirs, key
+        assert struct.calcsize(header + "".join(c for _, c in fields)) == layout["size"], key
 
 
 def faulty(datagram: bytes, what: str) -> bytes:
@@ -221,8 +244,9 @@ def test_udp_bridge_covers_a_lost_packet_and_refuses_stale_time(hil_bin, fmu_pat
     params = {"mode": 0, **exact_init_params(tr)}
     inputs = imu_only(tr.dtheta[:400], tr.dvel[:400], tr.dt_imu)
     packets = sensor_packets(inputs)
-    ahead = SENSOR.unpack(packets[300])
-    far = SENSOR.pack(*ahead[:3], 301, 99.0, *ahead[5:])  # 96 s ahead: beyond --max-gap
+    sensor = sensor_struct(fmu=fmu_path)
+    ahead = sensor.unpack(packets[300])
+    far = sensor.pack(*ahead[:3], 301, 99.0, *ahead[5:])  # 96 s ahead: beyond --max-gap
     stream = [(p, True) for k, p in enumerate(packets[:300]) if k != 100]
     stream.append((far, False))
     stream += [(p, True) for p in packets[300:]]
@@ -271,6 +295,7 @@ def test_replay_log_helper_reports_runner_errors(hil_bin, fmu_path, tmp_path):
         "--param",
         "align=1",
     ]
-    assert decode_nav(NAV.pack(b"GPIN", 1, 0, 7, 1.5, *([0.0] * 18), 1, 2, 3, 4)).sequence == 7
+    packet = nav_struct().pack(b"GPIN", 1, 0, 7, 1.5, *([0.0] * 18), 1, 2, 3, 4)
+    assert decode_nav(packet).sequence == 7
     with pytest.raises(ValueError):
         decode_nav(b"short")
