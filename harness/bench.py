@@ -36,6 +36,8 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from harness.interface import add_fmu_argument
+
 if TYPE_CHECKING:
     from harness.cosim import StepInputs
 
@@ -60,7 +62,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("--fmu", default="target/fmu/gpsins.fmu")
+    add_fmu_argument(p)
     p.add_argument("--repeat", type=int, default=5, help="runs per case (median reported)")
     p.add_argument(
         "--steps", type=int, default=None, help="IMU steps per run (default: the whole route)"

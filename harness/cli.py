@@ -7,7 +7,7 @@ import sys
 import time
 from pathlib import Path
 
-DEFAULT_FMU = Path("target/fmu/gpsins.fmu")
+from harness.interface import add_fmu_argument
 
 
 def _fmu(path: str) -> Path:
@@ -76,11 +76,11 @@ def main(argv: list[str] | None = None) -> int:
     s = sub.add_parser("trajectory", help="fly or load the JSBSim truth of the paper's route")
     s.set_defaults(func=cmd_trajectory)
     s = sub.add_parser("run", help="one error-free free-inertial run with figures")
-    s.add_argument("--fmu", default=str(DEFAULT_FMU))
+    add_fmu_argument(s)
     s.add_argument("--out", default="report/run")
     s.set_defaults(func=cmd_run)
     s = sub.add_parser("study", help="the paper study: all sections, summary.json, report page")
-    s.add_argument("--fmu", default=str(DEFAULT_FMU))
+    add_fmu_argument(s)
     s.add_argument("--out", default="report")
     s.add_argument("--quiet", action="store_true", help="no progress bars")
     s.set_defaults(func=cmd_study)
@@ -90,8 +90,10 @@ def main(argv: list[str] | None = None) -> int:
     mc_cli.add_parser(sub)
     mc_gate.add_parser(sub)
     from harness import bench
+    from harness.hil import cli as hil_cli
 
     bench.add_parser(sub)
+    hil_cli.add_parser(sub)
     args = p.parse_args(argv)
     return args.func(args)
 

@@ -5,6 +5,7 @@ through FMPy's `read_model_description`, and each variable's group (the vendor a
 
 from __future__ import annotations
 
+import argparse
 import functools
 import zipfile
 from dataclasses import dataclass
@@ -89,6 +90,15 @@ def _read(fmu: Path, mtime_ns: int) -> Interface:
             Variable(v.name, v.type, v.causality, v.valueReference, groups[v.name])
             for v in md.modelVariables
         )
+    )
+
+
+def add_fmu_argument(parser: argparse.ArgumentParser) -> None:
+    """The `--fmu` option every command takes, with its absolute default."""
+    parser.add_argument(
+        "--fmu",
+        default=str(DEFAULT_FMU),
+        help="the FMU archive to run (default: %(default)s, the one `make fmu` builds here)",
     )
 
 

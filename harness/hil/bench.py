@@ -5,6 +5,7 @@ at 1 kHz."""
 
 from __future__ import annotations
 
+import argparse
 import json
 import tempfile
 from dataclasses import dataclass
@@ -15,6 +16,7 @@ from harness.fmu_params import gnss_params
 from harness.gnss import GnssConfig, simulate_gnss
 from harness.hil.binary import hil_binary, replay_log
 from harness.hil.log import write_sensor_log
+from harness.interface import add_fmu_argument
 from harness.scenario import aided_inputs, exact_init_params
 from harness.truth import FlightSettings, load_or_fly, paper_route
 
@@ -103,12 +105,9 @@ def run(
     return results
 
 
-def main(argv: list[str] | None = None) -> int:
-    """`python -m harness.hil bench`: print the figures as JSON."""
-    import argparse
-
-    p = argparse.ArgumentParser(prog="python -m harness.hil bench", description=__doc__)
-    p.add_argument("--fmu", default="target/fmu/gpsins.fmu")
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of `gpsins hil bench`."""
+    add_fmu_argument(p)
     p.add_argument("--seconds", type=float, default=60.0, help="length of each real-time run")
     p.add_argument("--repeats", type=int, default=5, help="fast replays (best and median)")
     p.add_argument("--rt-priority", type=int, help="SCHED_FIFO priority of the real-time runs")
@@ -117,7 +116,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument(
         "--busy-wait", action="store_true", help="spin between real-time steps instead of sleeping"
     )
-    a = p.parse_args(argv)
+
+
+def run_args(a: argparse.Namespace) -> int:
+    """`gpsins hil bench`: print the figures as JSON."""
     rt: tuple[str, ...] = ()
     if a.rt_priority is not None:
         rt += ("--rt-priority", str(a.rt_priority))

@@ -10,11 +10,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from harness.interface import add_fmu_argument
 from harness.montecarlo.config import MODES, SCENARIOS, CampaignConfig
 from harness.sensors import LEVELS
-
-#: The FMU built by `make fmu`.
-DEFAULT_FMU = Path("target/fmu/gpsins.fmu")
 
 
 def parse_modes(text: str) -> tuple[str, ...]:
@@ -40,7 +38,7 @@ def parse_pair(text: str) -> tuple[str, float]:
 
 def add_cluster_arguments(p: argparse.ArgumentParser) -> None:
     """Options shared with the gate: FMU, Dask cluster, output folder, progress."""
-    p.add_argument("--fmu", default=str(DEFAULT_FMU), help="FMU archive (default %(default)s)")
+    add_fmu_argument(p)
     p.add_argument("--workers", type=int, default=2, help="local worker processes (default 2)")
     p.add_argument(
         "--scheduler", default=None, help="address of an existing scheduler, e.g. tcp://HOST:PORT"
