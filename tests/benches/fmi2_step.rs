@@ -12,8 +12,11 @@
 mod scene;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use fmu_tests::scene::{IMU, STATE};
+use fmu_tests::scene::{COUNTERS as OUT_INTS, FIX, IMU, STATE};
 use fmu_tests::{Fmu, Instance, OK};
+use gpsins::fmi2::groups::{names_of, Group};
+use gpsins::fmi2::variables::CHANNEL_FIELDS;
+use gpsins::fmi2::VarType::Boolean;
 use scene::{CHANNELS, DT};
 use std::ffi::{c_int, c_uint, c_void};
 use std::hint::black_box;
@@ -70,17 +73,14 @@ impl Api {
     }
 }
 
-/// Outputs the Python harness reads at every step (`harness.cosim.driver.DEFAULT_OUTPUTS`): the
-/// navigation state (the C-ABI tests' list without its last entry, `gnss_pdop`) and the GNSS fix.
+/// Outputs the Python harness reads at every step (every output): the navigation state and the
+/// GNSS fix.
 fn out_reals() -> Vec<&'static str> {
-    let gnss = ["gnss_lat", "gnss_lon", "gnss_alt", "gnss_vn", "gnss_ve", "gnss_vd"];
-    let dops = ["gnss_pdop", "gnss_hdop", "gnss_vdop"];
-    STATE[..STATE.len() - 1].iter().chain(&gnss).chain(&dops).copied().collect()
+    STATE.iter().chain(&FIX).copied().collect()
 }
-const OUT_INTS: [&str; 6] =
-    ["nav_status", "meas_accepted", "meas_rejected", "imu_refused", "sats_used", "gnss_sats"];
-const OUT_BOOLS: [&str; 1] = ["gnss_valid"];
-const CHANNEL_REALS: [&str; 8] = ["pr", "prr", "x", "y", "z", "vx", "vy", "vz"];
+const OUT_BOOLS: [&str; 1] = names_of(&[Group::GnssFix], Boolean);
+/// The Real fields of a channel (after `valid` and `prn`).
+const CHANNEL_REALS: &[&str] = CHANNEL_FIELDS.split_at(2).1;
 
 /// Value references and buffers of every input and output, in the harness's grouping:
 /// Reals (IMU then channels), Integers (`gnss_epoch` then PRNs), Booleans (valid flags).

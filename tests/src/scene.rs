@@ -1,8 +1,13 @@
-//! Small, deterministic scenes for the end-to-end tests, built here from first principles
-//! (WGS84, a static sky, a vehicle at rest or gently manoeuvring), independent of the FMU's
-//! code: the IMU increments, loosely coupled fixes and a consistent raw GNSS epoch.
+//! Small, deterministic scenes for the end-to-end tests, built here from first principles (a
+//! static sky, a vehicle at rest or gently manoeuvring) with the WGS84 constants of the FMU's
+//! crate, and the variable names of its table's groups: the IMU increments, loosely coupled
+//! fixes and a consistent raw GNSS epoch.
 
 use crate::{Instance, OK};
+use gpsins::earth::wgs84::{A, C_LIGHT as C, E2, GAMMA_E, OMEGA_IE as OMEGA, SOMIGLIANA_K};
+use gpsins::fmi2::groups::{names_of, Group};
+use gpsins::fmi2::variables::CHANNEL_FIELDS;
+use gpsins::fmi2::VarType::{Integer, Real};
 use std::ffi::c_int;
 
 /// Communication step (s).
@@ -15,52 +20,29 @@ pub const LON: f64 = 7.0;
 pub const ALT: f64 = 300.0;
 
 /// The increment inputs.
-pub const IMU: [&str; 6] =
-    ["imu_dtheta_x", "imu_dtheta_y", "imu_dtheta_z", "imu_dvel_x", "imu_dvel_y", "imu_dvel_z"];
+pub const IMU: [&str; 6] = names_of(&[Group::ImuIncrements], Real);
 /// The rate inputs.
-pub const RATES: [&str; 6] =
-    ["imu_gyro_x", "imu_gyro_y", "imu_gyro_z", "imu_accel_x", "imu_accel_y", "imu_accel_z"];
+pub const RATES: [&str; 6] = names_of(&[Group::ImuRates], Real);
 /// The PVT inputs of loose coupling.
-pub const PVT: [&str; 6] = ["gps_lat", "gps_lon", "gps_alt", "gps_vn", "gps_ve", "gps_vd"];
+pub const PVT: [&str; 6] = names_of(&[Group::ExternalPvt], Real);
 
 /// Every Real output that carries navigation state.
-pub const STATE: [&str; 27] = [
-    "nav_lat",
-    "nav_lon",
-    "nav_alt",
-    "nav_vn",
-    "nav_ve",
-    "nav_vd",
-    "nav_roll",
-    "nav_pitch",
-    "nav_yaw",
-    "nav_sd_n",
-    "nav_sd_e",
-    "nav_sd_d",
-    "nav_sd_vn",
-    "nav_sd_ve",
-    "nav_sd_vd",
-    "nav_sd_roll",
-    "nav_sd_pitch",
-    "nav_sd_yaw",
-    "nav_gyro_bias_x",
-    "nav_gyro_bias_y",
-    "nav_gyro_bias_z",
-    "nav_accel_bias_x",
-    "nav_accel_bias_y",
-    "nav_accel_bias_z",
-    "nav_clock_bias",
-    "nav_clock_drift",
-    "gnss_pdop",
-];
+pub const STATE: [&str; 26] = names_of(&[Group::Solution, Group::Sigmas, Group::Biases, Group::Clock], Real);
+
+/// The Real outputs of the GNSS-only fix.
+pub const FIX: [&str; 9] = names_of(&[Group::GnssFix], Real);
 
 /// Every Integer output.
-pub const COUNTERS: [&str; 5] = ["nav_status", "gnss_sats", "sats_used", "meas_accepted", "meas_rejected"];
+pub const COUNTERS: [&str; 6] =
+    names_of(&[Group::Status, Group::GnssFix, Group::TightUpdate, Group::Counters], Integer);
 
-/// The bit patterns of every state output and the integer outputs of an instance.
+/// The bit patterns of every state and fix output and the integer outputs of an instance.
 pub fn snapshot_bits(i: &Instance) -> Vec<u64> {
-    let (s, v) = i.get_reals(&STATE);
+    let (s, mut v) = i.get_reals(&STATE);
     assert_eq!(s, OK, "fmi2GetReal");
+    let (s, fix) = i.get_reals(&FIX);
+    assert_eq!(s, OK, "fmi2GetReal");
+    v.extend(fix);
     let (s, c) = i.get_ints(&COUNTERS);
     assert_eq!(s, OK, "fmi2GetInteger");
     v.iter().map(|x| x.to_bits()).chain(c.iter().map(|&k| k as u64)).collect()
@@ -69,14 +51,14 @@ pub fn snapshot_bits(i: &Instance) -> Vec<u64> {
 /// WGS84 normal gravity at LAT, ALT (m/s^2).
 pub fn gravity() -> f64 {
     let s2 = LAT.to_radians().sin().powi(2);
-    let g0 = 9.7803253359 * (1.0 + 0.00193185265241 * s2) / (1.0 - 0.00669437999014 * s2).sqrt();
-    g0 * (1.0 - 2.0 * ALT / 6_378_137.0)
+    let g0 = GAMMA_E * (1.0 + SOMIGLIANA_K * s2) / (1.0 - E2 * s2).sqrt();
+    g0 * (1.0 - 2.0 * ALT / A)
 }
 
 /// Increments of a level IMU at rest heading north.
 pub fn at_rest() -> [f64; 6] {
     let lat = LAT.to_radians();
-    let w = 7.292115e-5;
+    let w = OMEGA;
     [w * lat.cos() * DT, 0.0, -w * lat.sin() * DT, 0.0, 0.0, -gravity() * DT]
 }
 
@@ -158,11 +140,6 @@ impl Scene {
     }
 }
 
-const A: f64 = 6_378_137.0;
-const E2: f64 = 6.694_379_990_14e-3;
-const OMEGA: f64 = 7.292_115e-5;
-const C: f64 = 299_792_458.0;
-
 /// WGS84 geodetic (deg, deg, m) to ECEF (m).
 pub fn ecef(lat: f64, lon: f64, h: f64) -> [f64; 3] {
     let (sl, cl) = lat.to_radians().sin_cos();
@@ -232,7 +209,7 @@ pub fn set_channel(i: &Instance, k: usize, sat: Option<Channel>) {
         Some((prn, pr, prr, p, v)) => {
             i.set_bools(&[&f("valid")], &[true]);
             i.set_ints(&[&f("prn")], &[prn]);
-            let names = [f("pr"), f("prr"), f("x"), f("y"), f("z"), f("vx"), f("vy"), f("vz")];
+            let names: Vec<String> = CHANNEL_FIELDS[2..].iter().map(|n| f(n)).collect();
             let refs: Vec<&str> = names.iter().map(String::as_str).collect();
             i.set_reals(&refs, &[pr, prr, p[0], p[1], p[2], v[0], v[1], v[2]]);
         }

@@ -1,20 +1,19 @@
 //! The built gpsins.so driven through its C ABI: the normal calling sequence and misuse.
 
+use fmu_tests::scene::IMU;
 use fmu_tests::{Fmu, ERROR, OK, WARNING};
+use gpsins::earth::wgs84::{E2, GAMMA_E, OMEGA_IE, SOMIGLIANA_K};
 
 const DT: f64 = 0.01;
 
 /// Increments of a level IMU at rest at latitude `lat_deg` heading north, under normal gravity.
 fn at_rest(lat_deg: f64) -> [f64; 6] {
     let lat = lat_deg.to_radians();
-    let w = 7.292115e-5;
+    let w = OMEGA_IE;
     let s2 = lat.sin().powi(2);
-    let g = 9.7803253359 * (1.0 + 0.00193185265241 * s2) / (1.0 - 0.00669437999014 * s2).sqrt();
+    let g = GAMMA_E * (1.0 + SOMIGLIANA_K * s2) / (1.0 - E2 * s2).sqrt();
     [w * lat.cos() * DT, 0.0, -w * lat.sin() * DT, 0.0, 0.0, -g * DT]
 }
-
-const IMU: [&str; 6] =
-    ["imu_dtheta_x", "imu_dtheta_y", "imu_dtheta_z", "imu_dvel_x", "imu_dvel_y", "imu_dvel_z"];
 
 #[test]
 fn normal_sequence_at_rest_stays_put() {

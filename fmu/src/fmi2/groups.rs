@@ -3,7 +3,7 @@
 //! instead of keeping its own list of names. The group is written into modelDescription.xml as
 //! a vendor annotation of each variable, so the Python side reads it from the FMU itself.
 
-use super::variables::{Variable, VARIABLES};
+use super::variables::{VarType, Variable, N_VARIABLES, TABLE, VARIABLES};
 
 /// What a variable is for. The order of [`Group::ALL`] is the table's order of sections.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -102,6 +102,29 @@ impl Group {
     }
 }
 
+/// The names of the variables of type `ty` in `groups` (group after group, each in table
+/// order), as a constant array: `N` must be their number, or the constant does not compile.
+pub const fn names_of<const N: usize>(groups: &[Group], ty: VarType) -> [&'static str; N] {
+    let mut out = [""; N];
+    let mut k = 0;
+    let mut g = 0;
+    while g < groups.len() {
+        let mut i = 0;
+        while i < N_VARIABLES {
+            let v = &TABLE[i];
+            if v.group as u8 == groups[g] as u8 && v.ty as u8 == ty as u8 {
+                assert!(k < N, "names_of: the groups hold more variables of that type than N");
+                out[k] = v.name;
+                k += 1;
+            }
+            i += 1;
+        }
+        g += 1;
+    }
+    assert!(k == N, "names_of: the groups hold fewer variables of that type than N");
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -129,5 +152,9 @@ mod tests {
         assert_eq!(Group::Counters.names(), ["meas_accepted", "meas_rejected", "imu_refused"]);
         assert!(Group::Parameters.members().all(|(_, v)| v.causality == Causality::Parameter));
         assert!(Group::GnssFix.members().any(|(_, v)| v.ty == VarType::Boolean));
+        const PVT: [&str; 6] = names_of(&[Group::ExternalPvt], VarType::Real);
+        assert_eq!(PVT, ["gps_lat", "gps_lon", "gps_alt", "gps_vn", "gps_ve", "gps_vd"]);
+        const INTS: [&str; 2] = names_of(&[Group::Status, Group::TightUpdate], VarType::Integer);
+        assert_eq!(INTS, ["nav_status", "sats_used"]);
     }
 }

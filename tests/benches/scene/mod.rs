@@ -1,18 +1,10 @@
-//! The C-ABI benchmark's scene, computed here independently of the FMU's crate (WGS84, normal
-//! gravity, light time with the Earth-rotation correction): a level aircraft flying east at
+//! The C-ABI benchmark's scene, computed here with the FMU crate's WGS84 constants but its own
+//! formulas (normal gravity, light time with the Earth-rotation correction): a level aircraft flying east at
 //! 50 m/s along the parallel of the paper's route (32.9 N, 1219 m), its exact 100 Hz IMU
 //! increments, and exact raw GNSS channels of up to 12 satellites ~21,000 km away along fixed
 //! azimuth/elevation directions, with a drifting receiver clock.
 
-const A: f64 = 6_378_137.0;
-const F: f64 = 1.0 / 298.257_223_563;
-const B: f64 = A * (1.0 - F);
-const E2: f64 = F * (2.0 - F);
-const OMEGA: f64 = 7.292_115e-5;
-const GM: f64 = 3.986_004_418e14;
-const GAMMA_E: f64 = 9.780_325_335_9;
-const SOMIGLIANA_K: f64 = 0.001_931_852_652_41;
-const C_LIGHT: f64 = 299_792_458.0;
+use gpsins::earth::wgs84::{A, B, C_LIGHT, E2, F, GAMMA_E, GM, OMEGA_IE as OMEGA, SOMIGLIANA_K};
 
 /// IMU interval (s).
 pub const DT: f64 = 0.01;
@@ -25,7 +17,7 @@ pub const ALT: f64 = 1219.0;
 /// East speed (m/s).
 pub const SPEED: f64 = 50.0;
 /// Number of channels.
-pub const CHANNELS: usize = 12;
+pub use gpsins::fmi2::variables::CHANNELS;
 
 /// Azimuth, elevation (deg) of the 12 satellites; the first 8 make the 8-satellite sky.
 const SKY: [(f64, f64); CHANNELS] = [
