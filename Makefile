@@ -3,6 +3,7 @@
 #   make test   every test (Rust and Python) and the linters
 #   make fmu    target/fmu/gpsins.fmu
 #   make bench  benchmarks
+#   make cosim  the system co-simulation: aircraft/sensor/guidance FMUs, SSP, GpsIns in the loop
 
 SHELL := /bin/bash
 VENV := .venv
@@ -11,7 +12,7 @@ STAGE := target/fmu/staging
 FMU := target/fmu/gpsins.fmu
 export PATH := $(HOME)/.cargo/bin:$(PATH)
 
-.PHONY: all venv fmu demo test test-rust test-python lint bench clean
+.PHONY: all venv fmu demo cosim test test-rust test-python lint bench clean
 
 all: fmu
 
@@ -34,6 +35,9 @@ fmu:
 
 demo: venv fmu
 	$(PY) -m harness study --fmu $(FMU) --out report
+
+cosim: venv fmu
+	$(PY) -m harness cosim --fmu $(FMU) --out report/cosim
 
 lint: venv
 	cargo fmt --all -- --check

@@ -29,8 +29,14 @@ _TRUTH = (
     ("pitch", "rad", "pitch"),
     ("yaw", "rad", "yaw (true heading of the body x axis)"),
 )
-_IMU = tuple((f"dtheta_{a}", "rad", f"ideal angle increment about body {a} over [t, t+h], "
-              "w.r.t. inertial space") for a in "xyz") + tuple(
+_IMU = tuple(
+    (
+        f"dtheta_{a}",
+        "rad",
+        f"ideal angle increment about body {a} over [t, t+h], w.r.t. inertial space",
+    )
+    for a in "xyz"
+) + tuple(
     (f"dvel_{a}", "m/s", f"ideal specific-force increment along body {a} over [t, t+h]")
     for a in "xyz"
 )

@@ -14,9 +14,9 @@ import math
 from dataclasses import dataclass, field
 
 from harness.gnss.constants import N_CHANNELS
+from harness.sensors import LEVELS
 from harness.study.aided import MODES, filter_params
 from harness.system.sensor_models import COVERAGE_CODES, GRADE_CODES, gnss_for
-from harness.sensors import LEVELS
 from harness.truth import FlightSettings
 
 #: The aircraft's truth outputs, which the sensors take under the same names.

@@ -57,10 +57,16 @@ class FmuHandle:
         )
         self.slave.instantiate(callbacks=self._callbacks)
         self.dll, self.comp = self.slave.dll, self.slave.component
-        self._set = {"Real": self.dll.fmi2SetReal, "Integer": self.dll.fmi2SetInteger,
-                     "Boolean": self.dll.fmi2SetBoolean}
-        self._get = {"Real": self.dll.fmi2GetReal, "Integer": self.dll.fmi2GetInteger,
-                     "Boolean": self.dll.fmi2GetBoolean}
+        self._set = {
+            "Real": self.dll.fmi2SetReal,
+            "Integer": self.dll.fmi2SetInteger,
+            "Boolean": self.dll.fmi2SetBoolean,
+        }
+        self._get = {
+            "Real": self.dll.fmi2GetReal,
+            "Integer": self.dll.fmi2GetInteger,
+            "Boolean": self.dll.fmi2GetBoolean,
+        }
 
     def check(self, status: int, what: str) -> None:
         """Raise FmuCallError when `status` is worse than a warning."""

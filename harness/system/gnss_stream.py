@@ -125,7 +125,9 @@ class GnssStream:
         el, _ = elevation_azimuth(r_ant, sol.sat_pos_rx, lat, lon)
         el = el[0]
         pr_err, prr_err = self._errors(j, el)
-        sat = self._tracker.assign(float(self.t[j]), el, np.radians(c.elevation_mask_deg), c.schedule)
+        sat = self._tracker.assign(
+            float(self.t[j]), el, np.radians(c.elevation_mask_deg), c.schedule
+        )
         valid = sat >= 0
         s = np.where(valid, sat, 0)
         pr = np.where(valid, sol.range[0, s] + self.clock_bias[j] + pr_err[s], 0.0)

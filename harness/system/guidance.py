@@ -13,7 +13,6 @@ import math
 
 import numpy as np
 
-
 #: Bank angle of the c172ap heading hold in a turn (deg).
 BANK_DEG = 30.0
 #: Standard gravity (m/s^2).

@@ -29,9 +29,20 @@ from harness.system.fmu_handle import FmuHandle, Group
 
 #: GpsIns outputs recorded at every step.
 NAV_OUTPUTS = (
-    "nav_lat", "nav_lon", "nav_alt", "nav_vn", "nav_ve", "nav_vd",
-    "nav_roll", "nav_pitch", "nav_yaw", "nav_sd_n", "nav_sd_e", "nav_sd_d", "sats_used",
-)  # fmt: skip
+    "nav_lat",
+    "nav_lon",
+    "nav_alt",
+    "nav_vn",
+    "nav_ve",
+    "nav_vd",
+    "nav_roll",
+    "nav_pitch",
+    "nav_yaw",
+    "nav_sd_n",
+    "nav_sd_e",
+    "nav_sd_d",
+    "sats_used",
+)
 #: Guidance outputs recorded at every step.
 GUIDANCE_OUTPUTS = ("heading_cmd", "xte", "segment")
 
@@ -67,7 +78,7 @@ class _Link:
     values are read once per step into `Outputs`, and copied from there."""
 
     def __init__(self, src: _Outputs, dst: FmuHandle, pairs: list[Connection]) -> None:
-        self.dst = dst
+        self.source, self.dst = src, dst
         self.parts = []
         for g_dst, pos in dst.groups([c.target_var for c in pairs]):
             self.parts.append((src.locate([pairs[i].source_var for i in pos]), g_dst))
@@ -131,13 +142,15 @@ def _open(fmus: dict[str, Path], names: list[tuple[str, str]]) -> dict[str, FmuH
     return handles
 
 
-def run_system(
-    scenario: Scenario, fmus: dict[str, Path], progress: bool = False
-) -> SystemRun:
+def run_system(scenario: Scenario, fmus: dict[str, Path], progress: bool = False) -> SystemRun:
     """Run `scenario` with the FMU files `fmus` (by file name: Aircraft.fmu, Sensors.fmu,
     gpsins.fmu, Guidance.fmu)."""
-    order = [("aircraft", "Aircraft.fmu"), ("sensors", "Sensors.fmu"),
-             ("gpsins", "gpsins.fmu"), ("guidance", "Guidance.fmu")]  # fmt: skip
+    order = [
+        ("aircraft", "Aircraft.fmu"),
+        ("sensors", "Sensors.fmu"),
+        ("gpsins", "gpsins.fmu"),
+        ("guidance", "Guidance.fmu"),
+    ]
     h = _open(fmus, order)
     try:
         return _run(scenario, h, [n for n, _ in order], progress)
@@ -174,8 +187,12 @@ def _run(s: Scenario, h: dict[str, FmuHandle], order: list[str], progress: bool)
     params = {c.name: c.parameters for c in desc.components}
     normal = [c for c in desc.connections if not _is_gnss(c)]
     gnss = [c for c in desc.connections if _is_gnss(c)]
-    recorded = {"aircraft": [], "sensors": [f"imu_{x}" for x in INCREMENTS] + ["gnss_epoch"],
-                "gpsins": list(NAV_OUTPUTS), "guidance": list(GUIDANCE_OUTPUTS)}  # fmt: skip
+    recorded = {
+        "aircraft": [],
+        "sensors": [f"imu_{x}" for x in INCREMENTS] + ["gnss_epoch"],
+        "gpsins": list(NAV_OUTPUTS),
+        "guidance": list(GUIDANCE_OUTPUTS),
+    }
     outs = {"aircraft": air_out}
     for name in order[1:]:
         read = recorded[name] + [c.source_var for c in normal if c.source == name]
@@ -190,9 +207,8 @@ def _run(s: Scenario, h: dict[str, FmuHandle], order: list[str], progress: bool)
     gnss_link = _Link(gnss_out, h["gpsins"], gnss)
     for name in order[1:]:
         h[name].initialize(params[name])
-        for link, src in zip(into[name], [c for c in order if any(
-                x.source == c and x.target == name for x in normal)], strict=True):  # fmt: skip
-            if src == "aircraft":
+        for link in into[name]:
+            if link.source is air_out:
                 link.transfer()  # the truth at time 0 (the sensors measure the GNSS there)
         h[name].exit_initialization()
     for name in order[1:]:

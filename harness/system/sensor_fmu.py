@@ -85,8 +85,9 @@ class Sensors(DeclaredSlave):
 
     def exit_initialization_mode(self) -> None:
         """Draw the run's errors; keep the truth at time 0 (set during initialization)."""
-        self._imu = ImuStream(imu_for(self.imu_level, self.imu_grade), self.n_steps, self.step,
-                              self.imu_seed)
+        self._imu = ImuStream(
+            imu_for(self.imu_level, self.imu_grade), self.n_steps, self.step, self.imu_seed
+        )
         self._gnss = GnssStream(gnss_for(self.coverage), self.gnss_seed, self.n_steps, self.step)
         self._truth_at_t = self._truth()
         self._gyro_before = None
