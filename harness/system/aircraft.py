@@ -39,7 +39,7 @@ class AircraftState:
     euler: np.ndarray
 
 
-def _trapezoid(samples: list[tuple[float, ...]], dt: float) -> tuple[np.ndarray, np.ndarray]:
+def _trapezoid(samples: list[tuple[float, ...]], dt: float) -> tuple[list[float], list[float]]:
     """The increments of `jsbsim_flight._build` over one interval, in plain floats: the same
     operations in the same order (force = F / m * ft, then 0.5 dt (a + b) summed step by step,
     as numpy sums a short non-contiguous axis), so the result is the same bit for bit."""
@@ -55,7 +55,7 @@ def _trapezoid(samples: list[tuple[float, ...]], dt: float) -> tuple[np.ndarray,
             dvel[i] = a if j == 0 else dvel[i] + a
             dtheta[i] = b if j == 0 else dtheta[i] + b
         prev, f_prev = cur, f_cur
-    return np.array(dtheta), np.array(dvel)
+    return dtheta, dvel
 
 
 class Aircraft:
@@ -101,6 +101,12 @@ class Aircraft:
             euler=np.array(s[7:10]),
         )
 
+    def truth_values(self) -> tuple[float, ...]:
+        """lat, lon (rad), alt (m), vn, ve, vd (m/s), roll, pitch, yaw (rad) now, as floats
+        converted exactly as `state()` and `jsbsim_flight._build` convert them."""
+        s = self._recorder.states[-1]
+        return (s[1], s[2], s[3] * FT, s[4] * FT, s[5] * FT, s[6] * FT, s[7], s[8], s[9])
+
     def command(self, heading_deg: float, altitude_ft: float, speed_kt: float = 0.0) -> None:
         """Set the autopilot's heading and altitude setpoints; `speed_kt` > 0 holds that true
         airspeed with the throttle (a PI law), 0 keeps the trimmed throttle as `fly()` does."""
@@ -108,9 +114,10 @@ class Aircraft:
         self._altitude.set_double_value(altitude_ft)
         self._speed_kt = speed_kt
 
-    def step(self, h: float) -> tuple[np.ndarray, np.ndarray]:
+    def step(self, h: float) -> tuple[list[float], list[float]]:
         """Fly `h` seconds (a whole number of JSBSim steps, >= 1) and return the ideal IMU
-        increments over them: angle (rad, w.r.t. inertial space) and velocity (m/s), body axes."""
+        increments over them: angle (rad, w.r.t. inertial space) and velocity (m/s), body axes
+        x, y, z (plain floats: this runs at every communication step)."""
         n = round(h * self.settings.jsbsim_rate_hz)
         if n < 1 or abs(n * self.dt_jsbsim - h) > 1e-9:
             raise ValueError(f"step {h} s is not a whole number of JSBSim steps")

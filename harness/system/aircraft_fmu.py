@@ -86,10 +86,17 @@ class Aircraft(DeclaredSlave):
         self._publish()
 
     def _publish(self) -> None:
-        s = self._aircraft.state()
-        self.lat, self.lon, self.alt = s.lat, s.lon, s.alt
-        self.vn, self.ve, self.vd = (float(v) for v in s.v_ned)
-        self.roll, self.pitch, self.yaw = (float(v) for v in s.euler)
+        (
+            self.lat,
+            self.lon,
+            self.alt,
+            self.vn,
+            self.ve,
+            self.vd,
+            self.roll,
+            self.pitch,
+            self.yaw,
+        ) = self._aircraft.truth_values()
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         """Fly [t, t+h] on the commands set at t."""
@@ -97,8 +104,8 @@ class Aircraft(DeclaredSlave):
             raise ValueError(f"step {step_size} s is under {MIN_SUBSTEPS} JSBSim steps")
         self._aircraft.command(self.heading_cmd, self.altitude_cmd, self.speed_cmd)
         dtheta, dvel = self._aircraft.step(step_size)
-        self.dtheta_x, self.dtheta_y, self.dtheta_z = (float(v) for v in dtheta)
-        self.dvel_x, self.dvel_y, self.dvel_z = (float(v) for v in dvel)
+        self.dtheta_x, self.dtheta_y, self.dtheta_z = dtheta
+        self.dvel_x, self.dvel_y, self.dvel_z = dvel
         self._publish()
         return True
 

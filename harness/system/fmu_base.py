@@ -94,6 +94,59 @@ class DeclaredSlave(Fmi2Slave):
             )
         self.register_variable(var)
 
+    # pythonfmu's get/set check each variable's class with an ABC isinstance and call a lambda
+    # per value; at every step of a 63,000-step run that is most of an FMU's cost. These look
+    # the attribute up in a table per type (built once) and refuse other types the same way.
+    def _table(self, cls: type) -> dict[int, str]:
+        tables = self.__dict__.get("_vr_tables")
+        if tables is None:
+            tables = {
+                c: {
+                    vr: v.local_name
+                    for vr, v in self.vars.items()
+                    if type(v) is c or (c is Real and isinstance(v, Real))
+                }
+                for c in (Real, Integer, Boolean)
+            }
+            self._vr_tables = tables
+        return tables[cls]
+
+    def _names(self, cls: type, vrs) -> list[str]:
+        table = self._table(cls)
+        try:
+            return [table[vr] for vr in vrs]
+        except KeyError as e:
+            raise TypeError(
+                f"Variable with valueReference={e.args[0]} is not of type {cls.__name__}!"
+            ) from None
+
+    def get_real(self, vrs):
+        """Values of Real variables."""
+        return [float(getattr(self, n)) for n in self._names(Real, vrs)]
+
+    def get_integer(self, vrs):
+        """Values of Integer variables."""
+        return [int(getattr(self, n)) for n in self._names(Integer, vrs)]
+
+    def get_boolean(self, vrs):
+        """Values of Boolean variables."""
+        return [bool(getattr(self, n)) for n in self._names(Boolean, vrs)]
+
+    def set_real(self, vrs, values) -> None:
+        """Set Real variables."""
+        for n, value in zip(self._names(Real, vrs), values, strict=False):
+            setattr(self, n, value)
+
+    def set_integer(self, vrs, values) -> None:
+        """Set Integer variables."""
+        for n, value in zip(self._names(Integer, vrs), values, strict=False):
+            setattr(self, n, value)
+
+    def set_boolean(self, vrs, values) -> None:
+        """Set Boolean variables."""
+        for n, value in zip(self._names(Boolean, vrs), values, strict=False):
+            setattr(self, n, value)
+
     def to_xml(self, model_options: dict | None = None) -> Element:
         """pythonfmu's model description with UnitDefinitions and the InitialUnknowns."""
         root = super().to_xml(model_options or {})

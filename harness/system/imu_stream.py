@@ -41,27 +41,35 @@ class _TriadStream:
         if e.noise_density > 0.0:
             self.noise = e.noise_density * np.sqrt(dt) * noise_rng.standard_normal((n, 3))
         self.dt, self.lsb, self.n = dt, e.lsb, n
-        self._sum = np.zeros((1, 3))
-        self._counts = np.zeros((1, 3), dtype=np.int64)
+        # per-step terms as plain floats: b dt exactly as numpy's bias * dt gives it
+        self._bias_dt = (self.bias * dt).tolist() if self.biased else None
+        self._noise = self.noise.tolist() if self.noise is not None else None
+        self._sum = [0.0, 0.0, 0.0]
+        self._counts = [0, 0, 0]
 
-    def apply(self, k: int, true: np.ndarray) -> np.ndarray:
-        """The measured increment of interval k from the true one."""
+    def apply(self, k: int, true) -> list[float]:
+        """The measured increment of interval k from the true one (3 floats)."""
         if not 0 <= k < self.n:
             raise IndexError(f"IMU interval {k} outside the drawn 0..{self.n - 1}")
-        x = np.array(true, dtype=float).reshape(1, 3)
-        if self.scaled:
-            x = x @ self.matrix.T
-        if self.biased:
-            x = x + self.bias[k : k + 1] * self.dt
-        if self.noise is not None:
-            x = x + self.noise[k : k + 1]
+        if self.scaled:  # numpy's product, as the batch model computes it
+            x = (np.asarray(true, dtype=float).reshape(1, 3) @ self.matrix.T)[0].tolist()
+        else:
+            x = [float(v) for v in true]
+        if self._bias_dt is not None:
+            b = self._bias_dt[k]
+            x = [x[0] + b[0], x[1] + b[1], x[2] + b[2]]
+        if self._noise is not None:
+            w = self._noise[k]
+            x = [x[0] + w[0], x[1] + w[1], x[2] + w[2]]
         if self.lsb > 0.0:
-            # quantize_increments: the change of the rounded running sum
-            self._sum = np.cumsum(np.vstack([self._sum, x]), axis=0)[1:]
-            counts = np.rint(self._sum / self.lsb).astype(np.int64)
-            x = (counts - self._counts) * self.lsb
-            self._counts = counts
-        return x[0]
+            # quantize_increments: the change of the rounded running sum (np.rint and round
+            # both round half to even)
+            for i in range(3):
+                self._sum[i] = self._sum[i] + x[i]
+                counts = round(self._sum[i] / self.lsb)
+                x[i] = float(counts - self._counts[i]) * self.lsb
+                self._counts[i] = counts
+        return x
 
 
 class ImuStream:
@@ -79,6 +87,6 @@ class ImuStream:
         self.gyro = _TriadStream(n, dt, model.gyro_si(), gyro_rng)
         self.accel = _TriadStream(n, dt, model.accel_si(), accel_rng)
 
-    def apply(self, k: int, dtheta: np.ndarray, dvel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Measured (dtheta, dvel) of interval k."""
+    def apply(self, k: int, dtheta, dvel) -> tuple[list[float], list[float]]:
+        """Measured (dtheta, dvel) of interval k (3 floats each)."""
         return self.gyro.apply(k, dtheta), self.accel.apply(k, dvel)

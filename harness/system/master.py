@@ -74,19 +74,29 @@ class SystemRun:
 
 
 class _Link:
-    """The connections from one component to another, of one FMI type each part: the source
-    values are read once per step into `Outputs`, and copied from there."""
+    """The connections into one component, one set call per FMI type; the source values are
+    read once per step into each source's `_Outputs` and copied from there."""
 
-    def __init__(self, src: _Outputs, dst: FmuHandle, pairs: list[Connection]) -> None:
-        self.source, self.dst = src, dst
+    def __init__(self, sources: dict[str, _Outputs], dst: FmuHandle, pairs: list[Connection]):
+        self.sources = {pairs[i].source for i in range(len(pairs))}
+        self.dst = dst
         self.parts = []
         for g_dst, pos in dst.groups([c.target_var for c in pairs]):
-            self.parts.append((src.locate([pairs[i].source_var for i in pos]), g_dst))
+            pieces = []
+            for src in sorted({pairs[i].source for i in pos}):
+                mine = [j for j, i in enumerate(pos) if pairs[i].source == src]
+                names = [pairs[pos[j]].source_var for j in mine]
+                g_src, index = sources[src].locate(names)
+                if g_src.type != g_dst.type:
+                    raise TypeError(f"{src} -> {dst.name}: {names} differ in FMI type")
+                pieces.append((np.array(mine), g_src, index))
+            self.parts.append((g_dst, pieces))
 
     def transfer(self) -> None:
         """Write the targets from the last values read."""
-        for (g_src, index), g_dst in self.parts:
-            g_dst.view[:] = g_src.view[index]
+        for g_dst, pieces in self.parts:
+            for mine, g_src, index in pieces:
+                g_dst.view[mine] = g_src.view[index]
             self.dst.set(g_dst)
 
 
@@ -200,15 +210,14 @@ def _run(s: Scenario, h: dict[str, FmuHandle], order: list[str], progress: bool)
     gnss_out = _Outputs(h["sensors"], [c.source_var for c in gnss])
     into: dict[str, list[_Link]] = {n: [] for n in order}
     for dst in order:
-        for src in order:
-            cs = [c for c in normal if c.source == src and c.target == dst]
-            if cs:
-                into[dst].append(_Link(outs[src], h[dst], cs))
-    gnss_link = _Link(gnss_out, h["gpsins"], gnss)
+        cs = [c for c in normal if c.target == dst]
+        if cs:
+            into[dst].append(_Link(outs, h[dst], cs))
+    gnss_link = _Link({"sensors": gnss_out}, h["gpsins"], gnss)
     for name in order[1:]:
         h[name].initialize(params[name])
         for link in into[name]:
-            if link.source is air_out:
+            if link.sources == {"aircraft"}:
                 link.transfer()  # the truth at time 0 (the sensors measure the GNSS there)
         h[name].exit_initialization()
     for name in order[1:]:

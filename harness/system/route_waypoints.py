@@ -57,6 +57,10 @@ class LocalPlane:
         e = (np.asarray(lon_rad) - self.lon0) * self.k_east
         return np.stack([n, e], axis=-1)
 
+    def to_plane_floats(self, lat_rad: float, lon_rad: float) -> tuple[float, float]:
+        """`to_plane` of one position, in plain floats (the same operations)."""
+        return (lat_rad - self.lat0) * self.k_north, (lon_rad - self.lon0) * self.k_east
+
 
 def cross_track(points: np.ndarray, segment, position: np.ndarray) -> np.ndarray:
     """Signed distance (m, positive right of the direction of travel) of `position` (..., 2)

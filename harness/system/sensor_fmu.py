@@ -74,13 +74,18 @@ class Sensors(DeclaredSlave):
             self.output(name, start, unit, "GNSS, held between epochs")
         self._k = 0
 
-    def _truth(self) -> dict:
+    def _truth(self) -> tuple[float, ...]:
+        return tuple(getattr(self, name) for name in _TRUTH)
+
+    @staticmethod
+    def _as_state(v: tuple[float, ...]) -> dict:
+        """The truth in the form of `Trajectory.at(k)`."""
         return {
-            "lat": self.lat,
-            "lon": self.lon,
-            "alt": self.alt,
-            "v_ned": np.array([self.vn, self.ve, self.vd]),
-            "euler": np.array([self.roll, self.pitch, self.yaw]),
+            "lat": v[0],
+            "lon": v[1],
+            "alt": v[2],
+            "v_ned": np.array(v[3:6]),
+            "euler": np.array(v[6:9]),
         }
 
     def exit_initialization_mode(self) -> None:
@@ -96,16 +101,19 @@ class Sensors(DeclaredSlave):
     def do_step(self, current_time: float, step_size: float) -> bool:
         """Measure interval k = [t, t+h] and, at an epoch, the GNSS at t."""
         k = self._k
-        dtheta = np.array([self.dtheta_x, self.dtheta_y, self.dtheta_z])
-        dvel = np.array([self.dvel_x, self.dvel_y, self.dvel_z])
+        dtheta = [self.dtheta_x, self.dtheta_y, self.dtheta_z]
+        dvel = [self.dvel_x, self.dvel_y, self.dvel_z]
         m_theta, m_vel = self._imu.apply(k, dtheta, dvel)
-        for name, value in zip(_IMU_OUT, (*m_theta, *m_vel), strict=True):
-            setattr(self, name, float(value))
-        gyro = dtheta / self.step  # Trajectory.gyro
+        self.imu_dtheta_x, self.imu_dtheta_y, self.imu_dtheta_z = m_theta
+        self.imu_dvel_x, self.imu_dvel_y, self.imu_dvel_z = m_vel
+        gyro = [d / self.step for d in dtheta]  # Trajectory.gyro = dtheta / dt
         before = gyro if self._gyro_before is None else self._gyro_before
         epoch = self._gnss.epoch_at(k)
         if epoch is not None and self._connected(self._truth_at_t):
-            values = self._gnss.measure(epoch, self._truth_at_t, before, gyro, self.gps_pvt == 1)
+            truth = self._as_state(self._truth_at_t)
+            values = self._gnss.measure(
+                epoch, truth, np.array(before), np.array(gyro), self.gps_pvt == 1
+            )
             for name, value in values.items():
                 setattr(self, name, value)
         self._gyro_before = gyro
@@ -114,7 +122,7 @@ class Sensors(DeclaredSlave):
         return True
 
     @staticmethod
-    def _connected(truth: dict) -> bool:
+    def _connected(truth: tuple[float, ...]) -> bool:
         """False for the all-zero start values: a master that did not pass the aircraft's
         initial outputs during initialization (FMPy's SSP runner) gets no epoch at time 0."""
-        return bool(truth["alt"] != 0.0 or np.any(truth["v_ned"]))
+        return any(v != 0.0 for v in truth[2:6])
