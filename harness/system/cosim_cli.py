@@ -26,12 +26,38 @@ def initial_truth(s: Scenario) -> dict:
     return {"lat": st.lat, "lon": st.lon, "alt": st.alt, "v_ned": st.v_ned, "euler": st.euler}
 
 
+def fmpy_check(base: Scenario, fmus: dict, out: Path, steps: int) -> dict:
+    """Run short SSP packages of `steps` and 3 x `steps` through FMPy's simulate_ssp (warnings
+    are errors); the difference of their wall times gives FMPy's cost per step."""
+    import warnings
+
+    from harness.system.description import describe
+    from harness.system.fmpy_runner import run_with_fmpy
+    from harness.system.ssp import write_ssp
+
+    walls = []
+    for n in (steps, 3 * steps):
+        short = dataclasses.replace(base, duration_s=n * base.step)
+        ssp = write_ssp(describe(short, initial_truth(short)), fmus, out / "fmpy_check.ssp")
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            result, wall = run_with_fmpy(ssp, short.n_steps, short.step)
+        walls.append(wall)
+    per_step = (walls[1] - walls[0]) / (2 * steps)
+    return {
+        "steps": [steps, 3 * steps],
+        "wall_s": [round(w, 2) for w in walls],
+        "ms_per_step": round(1e3 * per_step, 2),
+        "route_estimate_s": round(per_step * base.n_steps, 0),
+        "connectors": len(result.dtype.names) - 1,
+    }
+
+
 def cmd_cosim(args: argparse.Namespace) -> int:
     """Build, package, check with FMPy and run the closed loop; write the report."""
     from harness.cli import _fmu, print_table
     from harness.system.closed_loop import closed_loop_runs, loop_errors
     from harness.system.description import Scenario, describe
-    from harness.system.fmpy_runner import run_with_fmpy
     from harness.system.fmu_build import build_fmus
     from harness.system.ssp import write_ssp
     from harness.system.system_report import table, write_report
@@ -44,18 +70,12 @@ def cmd_cosim(args: argparse.Namespace) -> int:
     ssp = write_ssp(describe(base, initial_truth(base)), fmus, out / "gpsins_system.ssp")
     print(f"SSP: {ssp}")
     if args.fmpy_steps > 0:
-        short = dataclasses.replace(base, duration_s=args.fmpy_steps * base.step)
-        small = write_ssp(describe(short, initial_truth(short)), fmus, out / "fmpy_check.ssp")
-        result, wall = run_with_fmpy(small, short.n_steps, short.step)
-        per_step = wall / short.n_steps
-        extra["fmpy_ssp"] = {
-            "steps": short.n_steps,
-            "wall_s": round(wall, 2),
-            "ms_per_step": round(1e3 * per_step, 2),
-            "route_estimate_s": round(per_step * base.n_steps, 0),
-            "connectors": len(result.dtype.names) - 1,
-        }
-        print(f"FMPy simulate_ssp: {short.n_steps} steps in {wall:.1f} s")
+        extra["fmpy_ssp"] = fmpy_check(base, fmus, out, args.fmpy_steps)
+        f = extra["fmpy_ssp"]
+        print(
+            f"FMPy simulate_ssp: {f['ms_per_step']} ms per step, the route in about "
+            f"{f['route_estimate_s']:.0f} s; {f['connectors']} connectors"
+        )
     modes = tuple(m for m in args.modes.split(",") if m)
     t0 = time.perf_counter()
     runs = closed_loop_runs(
@@ -66,7 +86,10 @@ def cmd_cosim(args: argparse.Namespace) -> int:
     header, rows = table(digest)
     print_table(header, rows, "cross-track (true track) and navigation error, m")
     for name, r in runs.items():
-        print(f"{name}: {r.cpu_s:.1f} s CPU, {r.wall_s:.1f} s wall for {r.scenario.duration_s} s")
+        print(
+            f"{name}: {r.total_cpu_s:.1f} s CPU, {r.total_wall_s:.1f} s wall for "
+            f"{r.scenario.duration_s} s flown (stepping alone {r.cpu_s:.1f} s CPU)"
+        )
     print(f"report: {out}/index.html  ({time.perf_counter() - t0:.1f} s)")
     return 0 if all(math.isfinite(r.cpu_s) for r in runs.values()) else 1
 

@@ -60,6 +60,8 @@ class SystemRun:
         guidance: guidance outputs by name.
         imu: (N, 6) the measured increments the sensors gave GpsIns.
         wall_s, cpu_s: wall-clock and process CPU time of the stepping loop (s).
+        total_wall_s, total_cpu_s: the same for the whole run: FMU loading, JSBSim's trim and
+            pre-roll, initialization and the loop (s).
     """
 
     scenario: Scenario
@@ -70,6 +72,8 @@ class SystemRun:
     imu: np.ndarray
     wall_s: float = 0.0
     cpu_s: float = 0.0
+    total_wall_s: float = 0.0
+    total_cpu_s: float = 0.0
     log: list[str] = field(default_factory=list)
 
 
@@ -161,12 +165,15 @@ def run_system(scenario: Scenario, fmus: dict[str, Path], progress: bool = False
         ("gpsins", "gpsins.fmu"),
         ("guidance", "Guidance.fmu"),
     ]
+    wall, cpu = time.perf_counter(), time.process_time()
     h = _open(fmus, order)
     try:
-        return _run(scenario, h, [n for n, _ in order], progress)
+        run = _run(scenario, h, [n for n, _ in order], progress)
     finally:
         for handle in h.values():
             handle.close()
+    run.total_wall_s, run.total_cpu_s = time.perf_counter() - wall, time.process_time() - cpu
+    return run
 
 
 def _initial_truth(values: dict[str, float]) -> dict:

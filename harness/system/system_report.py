@@ -73,6 +73,8 @@ def summary(runs: dict[str, SystemRun], errors: dict[str, LoopErrors], extra: di
             "duration_s": r.scenario.duration_s,
             "wall_s": round(r.wall_s, 2),
             "cpu_s": round(r.cpu_s, 2),
+            "total_wall_s": round(r.total_wall_s, 2),
+            "total_cpu_s": round(r.total_cpu_s, 2),
             "windows": window_figures(errors[name]),
         }
     return out
@@ -118,7 +120,8 @@ def write_report(
     figure(errors, out / "cosim_xte.png")
     header, rows = table(digest)
     speed = "".join(
-        f"<li>{n}: {r['cpu_s']} s CPU, {r['wall_s']} s wall for {r['duration_s']} s flown</li>"
+        f"<li>{n}: {r['total_cpu_s']} s CPU, {r['total_wall_s']} s wall for {r['duration_s']} s "
+        f"flown, of which stepping {r['cpu_s']} s CPU</li>"
         for n, r in digest["runs"].items()
     )
     text = (
