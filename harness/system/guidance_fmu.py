@@ -61,6 +61,6 @@ class Guidance(DeclaredSlave):
             lat, lon = self.true_lat, self.true_lon
         else:
             lat, lon = math.radians(self.nav_lat), math.radians(self.nav_lon)
-        heading, xte = self.law.update(self.plane.to_plane_floats(lat, lon))
+        heading, xte = self.law.update(self.plane.to_plane_floats(lat, lon), step_size)
         self.heading_cmd, self.xte, self.segment = float(heading), xte, int(self.law.segment)
         return True

@@ -116,7 +116,7 @@ def test_guidance_brings_a_kinematic_aircraft_onto_each_leg():
     law = WaypointGuidance(waypoints(paper_route(), v), v)
     pos, heading, xte = np.array([30.0, 0.0]), 90.0, []  # 30 m left of the first leg
     for _ in range(6300):
-        cmd, x = law.update(pos)
+        cmd, x = law.update(pos, dt)
         turn = (cmd - heading + 180.0) % 360.0 - 180.0
         heading += float(np.clip(turn, -3.0 * dt * 6.0, 3.0 * dt * 6.0))  # 18 deg/s at most
         pos = pos + v * dt * np.array(
