@@ -51,11 +51,15 @@ def figure(errors: dict[str, LoopErrors], path: Path) -> Path:
     top.set_yscale("symlog", linthresh=10.0)
     bottom.set_ylabel("navigation error (m)")
     bottom.set_yscale("log")
-    bottom.set_xlabel("time (s); dotted: coverage changes to 6, 3, 1, 0 satellites")
+    bottom.set_ylim(bottom=0.1)
+    bottom.set_xlabel(
+        "time (s); dotted: coverage changes to 6, 3, 1, 0 satellites; the +-400 m spikes are "
+        "the leg changes (the error is taken from the active leg)"
+    )
     for ax in (top, bottom):
         _coverage(ax)
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, ncol=2)
+        ax.legend(fontsize=7, ncol=2, loc="upper left")
     top.set_title("Paper route flown with the guidance on GpsIns's solution (degraded coverage)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -117,6 +121,14 @@ def write_report(
     out.mkdir(parents=True, exist_ok=True)
     digest = summary(runs, errors, extra)
     (out / "summary.json").write_text(json.dumps(digest, indent=1))
+    np.savez_compressed(
+        out / "series.npz",
+        **{
+            f"{name}_{field}": getattr(e, field)
+            for name, e in errors.items()
+            for field in ("t", "xte_true", "xte_seen", "nav_horizontal", "nav_cross", "straight")
+        },
+    )
     figure(errors, out / "cosim_xte.png")
     header, rows = table(digest)
     speed = "".join(
