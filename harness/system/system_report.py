@@ -53,8 +53,8 @@ def figure(errors: dict[str, LoopErrors], path: Path) -> Path:
     bottom.set_yscale("log")
     bottom.set_ylim(bottom=0.1)
     bottom.set_xlabel(
-        "time (s); dotted: coverage changes to 6, 3, 1, 0 satellites; the +-400 m spikes are "
-        "the leg changes (the error is taken from the active leg)"
+        "time (s); dotted: coverage changes to 6, 3, 1, 0 satellites\n"
+        "(the +-400 m spikes above are the leg changes: the error is taken from the active leg)"
     )
     for ax in (top, bottom):
         _coverage(ax)
