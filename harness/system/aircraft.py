@@ -23,6 +23,11 @@ from harness.truth.jsbsim_flight import (
     _start,
 )
 
+#: Gains of the airspeed hold: throttle per kt of error, and per kt s of its integral. From
+#: 100 to 90 kt it holds the mean within 1 kt, with a +-2.5 kt phugoid that the altitude hold
+#: (elevator) and the throttle share (tests/python/test_system_cosim.py).
+SPEED_KP, SPEED_KI = 0.1, 0.002
+
 #: Knot in m/s (exact).
 KT = 1852.0 / 3600.0
 
@@ -134,7 +139,7 @@ class Aircraft:
         """One PI update of the throttle towards the commanded true airspeed."""
         error = self._speed_kt - self._vtrue.get_double_value() * FT / KT
         self._speed_integral = float(np.clip(self._speed_integral + error * h, -200.0, 200.0))
-        throttle = self.trim_throttle + 0.02 * error + 0.002 * self._speed_integral
+        throttle = self.trim_throttle + SPEED_KP * error + SPEED_KI * self._speed_integral
         self._throttle.set_double_value(float(np.clip(throttle, 0.0, 1.0)))
 
     def close(self) -> None:

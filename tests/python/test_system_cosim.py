@@ -51,6 +51,24 @@ def test_aircraft_steps_reproduce_the_truth_flight_bit_for_bit():
         Aircraft(s).step(0.0123)
 
 
+def test_aircraft_speed_command_holds_the_airspeed():
+    from harness.system.aircraft import KT
+    from harness.truth.jsbsim_flight import FT
+
+    a = Aircraft(QUICK)
+    speeds = []
+    for k in range(6000):
+        a.command(90.0, QUICK.alt_ft, 90.0)
+        a.step(0.01)
+        if k >= 3000 and k % 100 == 0:
+            speeds.append(a.fdm["velocities/vtrue-fps"] * FT / KT)
+    alt = a.state().alt
+    a.close()
+    assert abs(np.mean(speeds) - 90.0) < 1.0  # from 100 kt trim
+    assert np.max(np.abs(np.array(speeds) - 90.0)) < 3.0
+    assert abs(alt - QUICK.alt_ft * FT) < 50.0  # the altitude hold kept
+
+
 @pytest.mark.parametrize("grade", [None, "tactical", "consumer"])
 def test_imu_stream_equals_the_batch_error_model(grade):
     model = GRADES[grade] if grade else all_errors_case("high").imu
