@@ -1,5 +1,6 @@
 """`gpsins cosim`: build the FMUs and the SSP, check FMPy runs it, fly the route in the loop."""
 
+from harness.interface import add_fmu_argument
 from __future__ import annotations
 
 import argparse
@@ -101,7 +102,7 @@ def add_parser(sub) -> None:
         help="the system co-simulation: aircraft, sensors, GpsIns, "
         "guidance as FMUs, an SSP package, navigation in the loop",
     )
-    s.add_argument("--fmu", default="target/fmu/gpsins.fmu", help="the GpsIns FMU")
+    add_fmu_argument(s)
     s.add_argument("--fmus", default=str(DEFAULT_DIR), help="where to build the Python FMUs")
     s.add_argument("--out", default="report/cosim")
     s.add_argument("--duration", type=float, default=630.0, help="flown time (s)")
