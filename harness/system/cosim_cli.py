@@ -1,6 +1,5 @@
 """`gpsins cosim`: build the FMUs and the SSP, check FMPy runs it, fly the route in the loop."""
 
-from harness.interface import add_fmu_argument
 from __future__ import annotations
 
 import argparse
@@ -9,6 +8,8 @@ import math
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING
+
+from harness.interface import add_fmu_argument
 
 if TYPE_CHECKING:
     from harness.system.description import Scenario
