@@ -1,0 +1,9 @@
+"""Raw GNSS from a real receiver (u-blox UBX) turned into the FMU's `svK_*` inputs.
+
+Reading (`ubx_log`: framing and checksums here, payloads decoded by pyubx2), GPS broadcast
+ephemerides (`lnav`: subframe decoding; `ephemeris`: the checks and the choice per epoch),
+the satellite at transmission (`orbit`, IS-GPS-200), the corrections (`klobuchar`,
+`troposphere`, `doppler`), the per-epoch measurements with every drop counted (`observations`,
+`drops`), the channel plan (`channels`), the FMU feed (`fmu_feed`), RTKLIB as the yardstick
+(`rtklib`), the RTK reference (`reference`), and the GNSS-only comparison (`gnss_only`).
+"""

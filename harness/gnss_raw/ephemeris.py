@@ -1,0 +1,155 @@
+"""GPS broadcast ephemerides: assembled from subframes 1-3, checked, and chosen per epoch.
+
+Checks (IS-GPS-200 20.3.3.4.1, 20.3.4.4): the IODE of subframes 2 and 3 and the 8 least
+significant bits of subframe 1's IODC agree (otherwise the three are from different data sets,
+e.g. read across a data-set cut-over), the health bits are zero, and an epoch is within the
+fit interval around toe (4 h with the fit flag clear, Table 20-XII's longer intervals with it
+set). The 10-bit week is resolved against the receiver's full week.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from harness.gnss_raw.gps_time import full_week, wrap_week
+from harness.gnss_raw.lnav import (
+    LnavError,
+    Subframe1,
+    Subframe2,
+    Subframe3,
+    decode_iono_page,
+    decode_subframe1,
+    decode_subframe2,
+    decode_subframe3,
+    subframe_id,
+)
+from harness.gnss_raw.ubx_log import Subframe
+
+#: u-blox sigId of GPS L1 C/A, the signal whose subframes are LNAV.
+L1CA = 0
+
+
+@dataclass(frozen=True)
+class Ephemeris:
+    """One GPS broadcast ephemeris and clock set (SI units, angles in rad)."""
+
+    prn: int
+    week: int
+    sf1: Subframe1
+    sf2: Subframe2
+    sf3: Subframe3
+
+    @property
+    def iode(self) -> int:
+        """Issue of data, ephemeris."""
+        return self.sf2.iode
+
+    @property
+    def toe(self) -> float:
+        """Reference time of the ephemeris (s of week)."""
+        return self.sf2.toe
+
+    @property
+    def healthy(self) -> bool:
+        """All navigation data and signals OK (the six health bits are zero)."""
+        return self.sf1.health == 0
+
+    @property
+    def fit_interval_s(self) -> float:
+        """Curve-fit interval (s), IS-GPS-200 Table 20-XII."""
+        if self.sf2.fit_flag == 0:
+            return 4 * 3600.0
+        iodc = self.sf1.iodc
+        if 240 <= iodc <= 247:
+            return 8 * 3600.0
+        if 248 <= iodc <= 255 or iodc == 496:
+            return 14 * 3600.0
+        if 497 <= iodc <= 503 or 1021 <= iodc <= 1023:
+            return 26 * 3600.0
+        return 6 * 3600.0
+
+    def age(self, tow: float) -> float:
+        """t - toe (s), across a week boundary."""
+        return wrap_week(tow - self.toe)
+
+    def within_fit(self, tow: float) -> bool:
+        """`tow` lies in the fit interval centred on toe."""
+        return abs(self.age(tow)) <= 0.5 * self.fit_interval_s
+
+
+def consistent(sf1: Subframe1, sf2: Subframe2, sf3: Subframe3) -> bool:
+    """The three subframes are one data set: IODE(2) = IODE(3) = IODC mod 256."""
+    return sf2.iode == sf3.iode == (sf1.iodc & 0xFF)
+
+
+@dataclass
+class EphemerisStore:
+    """Ephemerides decoded from a log, and what was refused on the way.
+
+    Attributes:
+        ephemerides: prn -> complete, consistent ephemerides, in the order they completed.
+        iono: Klobuchar (alpha, beta) from subframe 4 page 18, None if the log has none.
+        refused: reason -> count of subframes or data sets not used.
+    """
+
+    ephemerides: dict[int, list[Ephemeris]] = field(default_factory=dict)
+    iono: tuple[tuple[float, ...], tuple[float, ...]] | None = None
+    refused: dict[str, int] = field(default_factory=dict)
+
+    def _refuse(self, reason: str) -> None:
+        self.refused[reason] = self.refused.get(reason, 0) + 1
+
+    def select(self, prn: int, tow: float) -> tuple[Ephemeris | None, str]:
+        """The ephemeris for `prn` at `tow` (nearest toe among the healthy ones within their fit
+        interval), or None with the reason."""
+        sets = self.ephemerides.get(prn)
+        if not sets:
+            return None, "no ephemeris"
+        healthy = [e for e in sets if e.healthy]
+        if not healthy:
+            return None, "unhealthy"
+        fit = [e for e in healthy if e.within_fit(tow)]
+        if not fit:
+            return None, "outside fit interval"
+        return min(fit, key=lambda e: abs(e.age(tow))), ""
+
+
+def build_store(subframes: list[Subframe]) -> EphemerisStore:
+    """Decode every GPS L1 C/A subframe, pair subframes 1-3 by issue of data."""
+    store = EphemerisStore()
+    latest: dict[int, dict[int, object]] = {}
+    for sf in subframes:
+        if sf.gnss != "GPS" or sf.signal != L1CA:
+            continue
+        try:
+            sid, _ = subframe_id(sf.words)
+        except LnavError as err:
+            store._refuse(f"bad subframe: {err}")
+            continue
+        parts = latest.setdefault(sf.sv, {})
+        if sid == 1:
+            parts[1] = (decode_subframe1(sf.words), sf.week)
+        elif sid == 2:
+            parts[2] = decode_subframe2(sf.words)
+        elif sid == 3:
+            parts[3] = decode_subframe3(sf.words)
+        elif sid == 4:
+            iono = decode_iono_page(sf.words)
+            if iono is not None:
+                store.iono = iono
+            continue
+        else:
+            continue
+        if len(parts) < 3:
+            continue
+        (sf1, week), sf2, sf3 = parts[1], parts[2], parts[3]
+        if not consistent(sf1, sf2, sf3):
+            if sid == 3:  # a full set was seen and does not agree
+                store._refuse("IODE/IODC mismatch")
+            continue
+        known = store.ephemerides.setdefault(sf.sv, [])
+        if known and known[-1].sf1 == sf1 and known[-1].sf2 == sf2 and known[-1].sf3 == sf3:
+            continue
+        eph = Ephemeris(sf.sv, full_week(sf1.week10, week), sf1, sf2, sf3)
+        known.append(eph)
+    return store
