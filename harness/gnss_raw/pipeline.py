@@ -1,0 +1,100 @@
+"""The front end in one call: UBX log -> ephemerides -> corrected epochs -> the 12 channels,
+with every dropped observation counted."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from harness.gnss.channels import CoverageWindow
+from harness.gnss_raw.channels import plan_channels
+from harness.gnss_raw.drops import DropCounter
+from harness.gnss_raw.ephemeris import EphemerisStore, build_store
+from harness.gnss_raw.observations import EpochMeasurements, SatMeasurement, correct_log
+from harness.gnss_raw.ubx_log import UbxLog, read_ubx
+
+#: Elevation mask (deg): RTKLIB's default, so that the yardstick sees the same satellites.
+DEFAULT_MASK_DEG = 15.0
+
+
+@dataclass(eq=False)
+class FrontEnd:
+    """A log turned into FMU channels.
+
+    Attributes:
+        log: what was read (with its problems).
+        store: the ephemerides (with what was refused).
+        epochs: the corrected measurements of every epoch with at least one satellite.
+        plan: per epoch of `epochs`, the measurement on each of the 12 channels.
+        drops: dropped observations by reason.
+        mask_deg: the elevation mask applied.
+        first_position: ECEF position of the first epoch's own fix (m), to start the FMU.
+    """
+
+    log: UbxLog
+    store: EphemerisStore
+    epochs: list[EpochMeasurements]
+    plan: list[list[SatMeasurement | None]]
+    drops: DropCounter
+    mask_deg: float
+    first_position: np.ndarray
+
+    @property
+    def tow(self) -> np.ndarray:
+        """Receive time of each epoch (GPS s of week)."""
+        return np.array([e.tow for e in self.epochs])
+
+    def report(self) -> list[str]:
+        """Lines describing what was read, used and dropped."""
+        n_used = sum(sum(s is not None for s in ch) for ch in self.plan)
+        log, eph = self.log, sorted(self.store.ephemerides.items())
+        iono = "broadcast (subframe 4 page 18)" if self.store.iono else "log has none: default set"
+        lines = [
+            f"{log.path}: {len(log.epochs)} epochs, {len(log.subframes)} subframes,"
+            f" {log.other_messages} other UBX messages, {log.skipped_bytes} non-UBX bytes",
+            "ephemerides: " + ", ".join(f"G{p:02d} x{len(e)}" for p, e in eph),
+            "ionosphere: " + iono,
+            f"channels: {n_used} measurements on {len(self.plan)} epochs, mask {self.mask_deg} deg",
+        ]
+        lines += [f"refused ephemeris data: {r}: {n}" for r, n in self.store.refused.items()]
+        lines += [f"dropped: {r}: {n}" for r, n in self.drops.table()]
+        lines += [f"read problem: {p}" for p in self.log.problems]
+        return lines
+
+
+def front_end(
+    ubx: str | Path,
+    mask_deg: float = DEFAULT_MASK_DEG,
+    schedule: tuple[CoverageWindow, ...] = (),
+) -> FrontEnd:
+    """Read `ubx` and build the FMU channels; `schedule` withholds satellites (s from the
+    first epoch)."""
+    log = read_ubx(ubx)
+    store = build_store(log.subframes)
+    drops = DropCounter()
+    corrected = correct_log(log.epochs, store, drops)
+    epochs = [e for e in corrected if e.sats]
+    if not epochs:
+        raise ValueError(f"{ubx}: no epoch with a usable GPS measurement")
+    plan = plan_channels(epochs, math.radians(mask_deg), drops, schedule)
+    first = _first_position(epochs)
+    return FrontEnd(log, store, epochs, plan, drops, mask_deg, first)
+
+
+def _first_position(epochs: list[EpochMeasurements]) -> np.ndarray:
+    from harness.gnss.least_squares import solve_fix
+
+    for e in epochs:
+        if len(e.sats) >= 4:
+            fix = solve_fix(
+                [s.pos for s in e.sats],
+                [s.vel for s in e.sats],
+                [s.pr for s in e.sats],
+                [s.prr for s in e.sats],
+            )
+            if fix.valid:
+                return fix.position
+    raise ValueError("no epoch with four usable satellites")
