@@ -92,6 +92,9 @@ def main(argv: list[str] | None = None) -> int:
     from harness import bench
 
     bench.add_parser(sub)
+    from harness.gnss_raw import cli as gnss_raw_cli
+
+    gnss_raw_cli.add_parser(sub)
     args = p.parse_args(argv)
     return args.func(args)
 

@@ -37,12 +37,19 @@ def to_rinex(ubx: str | Path, out_dir: str | Path) -> tuple[Path, Path]:
 
 
 def spp(
-    obs: Path, nav: Path, out: Path, mask_deg: float, models: bool = True, trace: bool = False
+    obs: Path,
+    nav: Path,
+    out: Path,
+    mask_deg: float,
+    iono: bool = True,
+    tropo: bool = True,
+    trace: bool = False,
 ) -> Path:
-    """rnx2rtkp single-point solution to `out` (`.pos`); `models=False` turns off ionosphere
-    and troposphere (rnx2rtkp's own defaults); `trace` also writes `out.trace` (level 4)."""
+    """rnx2rtkp single-point solution to `out` (`.pos`); `iono`, `tropo` False turn the
+    Klobuchar and Saastamoinen models off (rnx2rtkp's own defaults are off); `trace` also
+    writes `out.trace` (level 4)."""
     conf = out.with_suffix(".conf")
-    iono, tropo = ("brdc", "saas") if models else ("off", "off")
+    iono, tropo = ("brdc" if iono else "off"), ("saas" if tropo else "off")
     conf.write_text(SPP_OPTIONS.format(mask_deg=mask_deg, iono=iono, tropo=tropo))
     cmd = ["rnx2rtkp", "-k", str(conf), "-o", str(out), str(obs), str(nav)]
     if trace:

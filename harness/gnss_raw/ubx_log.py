@@ -49,11 +49,13 @@ class RawMeasurement:
 
 @dataclass(frozen=True)
 class RawEpoch:
-    """Measurements at one receive time: GPS week and receiver time of week (s)."""
+    """Measurements at one receive time: GPS week and receiver time of week (s), and the byte
+    offset of their message in the file."""
 
     week: int
     tow: float
     measurements: tuple[RawMeasurement, ...]
+    offset: int = -1
 
 
 @dataclass(frozen=True)
@@ -111,7 +113,7 @@ _RAWX_MEAS = struct.Struct("<ddfBBBBHBBBBBx")
 _SFRBX_HEAD = struct.Struct("<BBBBBBBx")
 
 
-def _rawx(payload: bytes) -> RawEpoch:
+def _rawx(payload: bytes, offset: int) -> RawEpoch:
     tow, week, _leap, n, _stat, _version = _RAWX_HEAD.unpack_from(payload, 0)
     if len(payload) != 16 + 32 * n:
         raise ValueError(f"RXM-RAWX of {len(payload)} bytes for {n} measurements")
@@ -122,7 +124,7 @@ def _rawx(payload: bytes) -> RawEpoch:
         )
         name = GNSS_NAMES.get(gnss, str(gnss))
         meas.append(RawMeasurement(name, sv, sig, pr, float(dop), float(cno), bool(trk & 1), lock))
-    return RawEpoch(week=week, tow=tow, measurements=tuple(meas))
+    return RawEpoch(week=week, tow=tow, measurements=tuple(meas), offset=offset)
 
 
 def _sfrbx(payload: bytes, week: int) -> Subframe:
@@ -170,7 +172,7 @@ def read_ubx(path: str | Path) -> UbxLog:
         payload = frame[6:-2]
         try:
             if kind == RAWX:
-                epoch = _rawx(payload)
+                epoch = _rawx(payload, start)
                 log.epochs.append(epoch)
                 week = epoch.week
                 where = f"after epoch GPS week {epoch.week} tow {epoch.tow:.3f}"

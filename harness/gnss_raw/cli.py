@@ -1,0 +1,46 @@
+"""`gpsins gnss-raw`: a u-blox log through the front end and the FMU's GNSS-only fix, scored
+against the RTK reference beside RTKLIB's single-point solution of the same log."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+from pathlib import Path
+
+from harness.gnss_raw import rtklib
+from harness.gnss_raw.gnss_only import fmu_gnss_fixes
+from harness.gnss_raw.pipeline import DEFAULT_MASK_DEG, front_end
+from harness.gnss_raw.reference import read_pos
+from harness.gnss_raw.scoring import score
+
+
+def cmd_gnss_raw(args: argparse.Namespace) -> int:
+    """Run the front end, the FMU and (if installed) RTKLIB; print the comparison."""
+    fe = front_end(args.ubx, args.mask)
+    for line in fe.report():
+        print(line, file=sys.stderr if line.startswith("read problem") else sys.stdout)
+    fixes = fmu_gnss_fixes(args.fmu, fe)
+    print(f"FMU GNSS-only fixes: {int(fixes.valid.sum())} of {len(fixes.tow)} epochs")
+    spp = None
+    if not args.no_rtklib:
+        if not rtklib.available():
+            raise SystemExit("error: RTKLIB not found (apt-get install rtklib) or use --no-rtklib")
+        with tempfile.TemporaryDirectory() as tmp:
+            obs, nav = rtklib.to_rinex(args.ubx, tmp)
+            spp = read_pos(rtklib.spp(obs, nav, Path(tmp) / "spp.pos", args.mask))
+    if args.ref:
+        for line in score(fe, fixes, read_pos(args.ref), spp).lines():
+            print(line)
+    return 0
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register `gnss-raw` on the main command line."""
+    s = sub.add_parser("gnss-raw", help="raw u-blox log -> FMU GNSS-only fix vs RTK and RTKLIB")
+    s.add_argument("--ubx", default="data/walk_0827/gnss_1730.ubx", help="u-blox log")
+    s.add_argument("--ref", default="data/walk_0827/gnss_1730_sf.pos", help="RTK reference .pos")
+    s.add_argument("--fmu", default="target/fmu/gpsins.fmu")
+    s.add_argument("--mask", type=float, default=DEFAULT_MASK_DEG, help="elevation mask (deg)")
+    s.add_argument("--no-rtklib", action="store_true", help="skip the rnx2rtkp comparison")
+    s.set_defaults(func=cmd_gnss_raw)

@@ -1,0 +1,97 @@
+"""The FMU's GNSS-only fixes and RTKLIB's single-point solution against the RTK reference, on
+the epochs all three have (reference fixed, Q = 1), and the pseudorange residuals at the
+reference position.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from harness.gnss.geodesy import geodetic_to_ecef, rotate_z
+from harness.gnss_raw.compare import ErrorSummary, ned_errors
+from harness.gnss_raw.gnss_only import FmuFixes
+from harness.gnss_raw.orbit import OMEGA_E
+from harness.gnss_raw.pipeline import FrontEnd
+from harness.gnss_raw.reference import Q_FIX, PosFile, match_epochs
+
+C = 299792458.0
+
+
+@dataclass(frozen=True)
+class GnssOnlyScore:
+    """FMU and RTKLIB against the reference on the same epochs.
+
+    Attributes:
+        fmu, rtklib: error summaries against the reference.
+        fmu_minus_rtklib: largest |FMU - RTKLIB| north, east, down (m).
+        residual_mean: PRN -> mean pseudorange residual at the reference position (m), each
+            epoch's common part (receiver clock) removed.
+        residual_rms: RMS of those residuals over all satellites and epochs (m).
+    """
+
+    fmu: ErrorSummary
+    rtklib: ErrorSummary | None
+    fmu_minus_rtklib: np.ndarray | None
+    residual_mean: dict[int, float]
+    residual_rms: float
+
+    def lines(self) -> list[str]:
+        """Printable summary."""
+        out = [self.fmu.line("FMU gnss_* vs RTK fixed")]
+        if self.rtklib is not None:
+            out.append(self.rtklib.line("rnx2rtkp SPP vs RTK fixed"))
+            out.append(
+                f"ratio FMU / RTKLIB horizontal RMSE: {self.fmu.h_rmse / self.rtklib.h_rmse:.4f}"
+            )
+            d = self.fmu_minus_rtklib
+            out.append(f"max |FMU - RTKLIB| N {d[0]:.4f} E {d[1]:.4f} D {d[2]:.4f} m")
+        means = ", ".join(f"G{p:02d} {v:+.2f}" for p, v in sorted(self.residual_mean.items()))
+        out.append(f"pseudorange residuals at the reference (clock removed): mean {means} m,")
+        out.append(f"  RMS {self.residual_rms:.2f} m")
+        return out
+
+
+def score(fe: FrontEnd, fixes: FmuFixes, ref: PosFile, spp: PosFile | None) -> GnssOnlyScore:
+    """Errors on the epochs where the FMU has a fix, the reference is fixed and (if given)
+    RTKLIB has a solution."""
+    j = match_epochs(fixes.tow, ref.tow)
+    use = fixes.valid & (j >= 0)
+    use &= ref.quality[np.maximum(j, 0)] == Q_FIX
+    if spp is not None:
+        k = match_epochs(fixes.tow, spp.tow)
+        use &= k >= 0
+    if not use.any():
+        raise ValueError("no epoch with an FMU fix, a fixed reference and an RTKLIB solution")
+    jr = j[use]
+    ref_llh = (ref.lat[jr], ref.lon[jr], ref.height[jr])
+    fmu_llh = (fixes.lat[use], fixes.lon[use], fixes.alt[use])
+    fmu = ErrorSummary.of(ned_errors(*fmu_llh, *ref_llh))
+    rtk = diff = None
+    if spp is not None:
+        ks = k[use]
+        spp_llh = (spp.lat[ks], spp.lon[ks], spp.height[ks])
+        rtk = ErrorSummary.of(ned_errors(*spp_llh, *ref_llh))
+        diff = np.abs(ned_errors(*fmu_llh, *spp_llh)).max(axis=0)
+    means, rms = residuals(fe, ref)
+    return GnssOnlyScore(fmu, rtk, diff, means, rms)
+
+
+def residuals(fe: FrontEnd, ref: PosFile) -> tuple[dict[int, float], float]:
+    """Mean per PRN and overall RMS of pr_c - range(reference) - epoch mean, on fixed epochs."""
+    j = match_epochs(fe.tow, ref.tow)
+    per_prn: dict[int, list[float]] = {}
+    for e, jj in zip(fe.epochs, j, strict=True):
+        if jj < 0 or ref.quality[jj] != Q_FIX or len(e.sats) < 2:
+            continue
+        r0 = geodetic_to_ecef(np.radians(ref.lat[jj]), np.radians(ref.lon[jj]), ref.height[jj])
+        res = []
+        for s in e.sats:
+            tau = np.linalg.norm(s.pos - r0) / C
+            res.append(s.pr - np.linalg.norm(rotate_z(s.pos, OMEGA_E * tau) - r0))
+        common = np.mean(res)
+        for s, r in zip(e.sats, res, strict=True):
+            per_prn.setdefault(s.prn, []).append(r - common)
+    every = np.concatenate([np.array(v) for v in per_prn.values()])
+    return {p: float(np.mean(v)) for p, v in per_prn.items()}, float(np.sqrt(np.mean(every**2)))
