@@ -262,13 +262,17 @@ def _simulate(
     warnings = 0
     bar = Progress(n, label, enabled=progress)
     t = start_time
+    times = inputs.times
+    h = inputs.dt
     do_step = dll.fmi2DoStep
     for k in range(n):
         for setter, feed in active_in:
             g = feed.group_at(k)
             if g is not None:
                 _check(setter(comp, g.vr, g.n, g.buf), "set", log)
-        status = do_step(comp, t, inputs.dt, 1)
+        if times is not None:  # variable steps: each from its own point
+            t, h = float(times[k]), float(times[k + 1] - times[k])
+        status = do_step(comp, t, h, 1)
         if status == FMI_WARNING:
             warnings += 1
         _check(status, f"doStep at t={t}", log)
@@ -283,5 +287,4 @@ def _simulate(
     for typ in outs:
         for i, name in enumerate(out_names[typ]):
             result[name] = hist[typ][:, i]
-    times = start_time + np.arange(n + 1) * inputs.dt
-    return CosimRun(t=times, outputs=result, warnings=warnings, log=log)
+    return CosimRun(t=inputs.points(start_time), outputs=result, warnings=warnings, log=log)

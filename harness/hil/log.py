@@ -39,12 +39,17 @@ def write_sensor_log(path: str | Path, inputs: StepInputs, start_time: float = 0
         for name, values in getattr(inputs, kind).items():
             names.append(name)
             columns.append(_column(values, kind))
-    times = [repr(t) for t in log_times(n, inputs.dt, start_time)]
-    step = repr(float(inputs.dt))
+    if inputs.times is None:
+        points = log_times(n, inputs.dt, start_time)
+        steps = [float(inputs.dt)] * n
+    else:  # variable steps: h_k = t_{k+1} - t_k, as the FMPy driver computes it
+        points = [float(x) for x in inputs.times]
+        steps = [points[k + 1] - points[k] for k in range(n)]
+    times = [repr(t) for t in points]
     path = Path(path)
     with path.open("w", encoding="ascii", newline="\n") as f:
         f.write(",".join(["time", "step_size", *names]) + "\n")
         for k, row in enumerate(zip(*columns, strict=True)):
-            f.write(f"{times[k]},{step},{','.join(row)}\n")
+            f.write(f"{times[k]},{steps[k]!r},{','.join(row)}\n")
         f.write(times[n] + "\n")
     return path

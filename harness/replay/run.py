@@ -1,0 +1,145 @@
+"""One replay: the data set's logs through the FMU (FMPy, or `gpsins-hil replay`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from fmpy import read_model_description
+
+from harness.cosim import run_fmu
+from harness.replay import outside as dev
+from harness.replay.config import ConfigError, ReplayConfig, check_against_fmu
+from harness.replay.outages import Outages, parse_outages
+from harness.replay.sources import Sources, load_sources
+from harness.replay.timeline import Timeline, build_timeline
+
+#: Outputs a replay records.
+OUTPUTS = (
+    "nav_lat", "nav_lon", "nav_alt", "nav_vn", "nav_ve", "nav_vd", "nav_roll", "nav_pitch",
+    "nav_yaw", "nav_sd_n", "nav_sd_e", "nav_sd_d", "nav_status", "meas_accepted",
+    "meas_rejected",
+)  # fmt: skip
+#: Per-fix sigma inputs (the receiver's own) and the base fix inputs.
+SIGMA_INPUTS = ("gps_sd_h", "gps_sd_alt", "gps_sd_vel")
+FIX_INPUTS = ("gps_lat", "gps_lon", "gps_alt")
+VEL_INPUTS = ("gps_vn", "gps_ve", "gps_vd")
+
+
+@dataclass
+class Replay:
+    """What a replay ran and what came out.
+
+    Attributes:
+        config: the data set.
+        sources: its logs.
+        timeline: the communication points and inputs.
+        outages: the simulated outages.
+        params: the parameters given to the FMU.
+        t_gpst: (N+1,) GPST of each output row.
+        outputs: name -> (N+1,) values.
+        notes: skips, corrections and fallbacks, for the report.
+        outside: the development fallback (mounting/alignment in the harness) was used.
+    """
+
+    config: ReplayConfig
+    sources: Sources
+    timeline: Timeline
+    outages: Outages
+    params: dict[str, Any]
+    t_gpst: np.ndarray
+    outputs: dict[str, np.ndarray]
+    notes: list[str] = field(default_factory=list)
+    outside: bool = False
+
+
+def fix_values(src: Sources, sigmas: bool, velocity: bool) -> dict[str, np.ndarray]:
+    """FMU input name -> per-fix values from the fed GNSS solution."""
+    g = src.gnss
+    values = {"gps_lat": g.lat, "gps_lon": g.lon, "gps_alt": g.height}
+    if velocity:
+        if np.isnan(g.vel).any():
+            raise ConfigError(f"{g.path}: [gnss] velocity = true but the file has no velocities")
+        values.update(gps_vn=g.vel[:, 0], gps_ve=g.vel[:, 1], gps_vd=-g.vel[:, 2])
+    if sigmas:
+        values["gps_sd_h"] = np.sqrt(0.5 * (g.sd[:, 0] ** 2 + g.sd[:, 1] ** 2))
+        values["gps_sd_alt"] = g.sd[:, 2]
+        if velocity:
+            values["gps_sd_vel"] = np.sqrt(np.mean(g.sd_vel**2, axis=1))
+    return values
+
+
+def prepare(
+    cfg: ReplayConfig, fmu: str | Path, outage_spec: str | None, seconds: float | None = None,
+    use_outside: bool = False,
+) -> tuple[Sources, Timeline, Outages, dict[str, Any], list[str]]:
+    """Read, check and lay out everything a run needs; raise before the FMU is touched."""
+    variables = {v.name: v for v in read_model_description(str(fmu)).modelVariables}
+    src = load_sources(cfg)
+    notes = list(src.notes)
+    params = dict(cfg.parameters)
+    values = fix_values(src, cfg.gnss.sigmas, cfg.gnss.velocity)
+    gyro, accel, t = src.imu.gyro, src.imu.accel, src.imu_gpst
+    if seconds is not None:
+        keep = t <= t[0] + seconds
+        gyro, accel, t = gyro[keep], accel[keep], t[keep]
+    if use_outside:
+        c = dev.mount_matrix(*(float(params.pop(n, 0.0)) for n in dev.MOUNT))
+        gyro, accel = gyro @ c.T, accel @ c.T
+        g = src.gnss
+        speed = float(params.pop("align_speed", 0.5))
+        if params.get("align") == 2:
+            params.update(
+                dev.initial_state(
+                    t, gyro, accel, g.time, g.vel * [1, 1, -1],
+                    float(params.get("align_time", 1.0)), speed,
+                )
+            )
+            j = int(np.argmin(abs(g.time - t[0])))
+            params.update(init_lat=g.lat[j], init_lon=g.lon[j], init_alt=g.height[j], align=0)
+        dropped = sorted(n for n in params if n not in variables)
+        dropped += sorted(n for n in values if n not in variables)
+        for n in dropped:
+            params.pop(n, None)
+            values.pop(n, None)
+        notes.append(
+            "DEVELOPMENT FALLBACK (--outside): samples rotated and the FMU initialized by the "
+            f"harness (init_roll/pitch/yaw {params.get('init_roll', 0):.2f}/"
+            f"{params.get('init_pitch', 0):.2f}/{params.get('init_yaw', 0):.2f} deg); "
+            f"not applied, the FMU lacks them: {dropped}"
+        )
+    check_against_fmu(list(params), variables, "parameter", f"{cfg.path} [fmu.parameters]")
+    check_against_fmu(list(values), variables, "input", f"{cfg.path} [gnss]")
+    spec = cfg.outages if outage_spec is None else outage_spec
+    outages = parse_outages(spec, float(src.gnss.time[0]), float(src.gnss.time[-1]))
+    fed = ~outages.inside(src.gnss.time) & (src.gnss.time < t[-1])
+    timeline = build_timeline(
+        t, gyro, accel, src.gnss.time[fed], {k: v[fed] for k, v in values.items()}
+    )
+    notes.append(f"{int(np.sum(~fed))} of {len(fed)} fixes withheld (outages, slice end)")
+    return src, timeline, outages, params, notes
+
+
+def run_replay(
+    cfg: ReplayConfig,
+    fmu: str | Path,
+    outage_spec: str | None = None,
+    seconds: float | None = None,
+    runner: str = "fmpy",
+    use_outside: bool = False,
+) -> Replay:
+    """Run the data set through the FMU with FMPy (`runner="fmpy"`) or `gpsins-hil`."""
+    src, tl, outages, params, notes = prepare(cfg, fmu, outage_spec, seconds, use_outside)
+    if runner == "fmpy":
+        run = run_fmu(fmu, params, tl.inputs, outputs=OUTPUTS, start_time=float(tl.inputs.times[0]))
+        t, outputs = run.t, run.outputs
+    elif runner == "hil":
+        from harness.hil import replay as hil_replay
+
+        res = hil_replay(fmu, params, tl.inputs, outputs=OUTPUTS)
+        t, outputs = res.t, res.outputs
+    else:
+        raise ValueError(f"runner {runner!r} is not fmpy or hil")
+    return Replay(cfg, src, tl, outages, params, t + tl.origin, outputs, notes, use_outside)
