@@ -92,6 +92,9 @@ def main(argv: list[str] | None = None) -> int:
     from harness import bench
 
     bench.add_parser(sub)
+    from harness.replay import cli as replay_cli
+
+    replay_cli.add_parser(sub)
     args = p.parse_args(argv)
     return args.func(args)
 

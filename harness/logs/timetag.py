@@ -127,10 +127,11 @@ def tagged_offsets(tags: TimeTags, end_offset: np.ndarray, line: np.ndarray, siz
     n_lines = int(line[-1])
     last = int(tags.position[-1])
     typical = int(np.median(np.diff(end_offset))) if len(end_offset) > 1 else 1
-    if abs(last - size) <= typical:
-        return end_offset, "tag positions match the file"
-    if abs(last - (size + n_lines)) <= typical:
+    as_is, crlf = abs(last - size), abs(last - (size + n_lines))
+    if crlf < as_is and crlf <= typical:
         return end_offset + line, "tag positions count CR LF line ends, the file has LF: corrected"
+    if as_is <= typical:
+        return end_offset, "tag positions match the file"
     raise LogError(
         tags.path,
         f"tags end at byte {last}, the log has {size} bytes ({n_lines} lines): not this log's tags",

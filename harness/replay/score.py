@@ -1,8 +1,8 @@
 """A replay scored against the reference solution.
 
-At each reference epoch inside the run, the FMU's output is interpolated linearly to the epoch
-(outputs are at the communication points, which include every fed fix's time but not the
-withheld ones'). Errors are in metres in the local north/east/down of the reference (the
+At each reference epoch t_j the FMU is read at the first communication point after it (at most
+one IMU step later; a fix fed at t_j has been fused there), and the reference is carried to that
+point by its own velocity. Errors are in metres in the local north/east/down of the reference (the
 lat/lon difference scaled by the WGS84 radii of curvature). The FMU's position is at the IMU and
 the reference at the antenna: the data set's lever arm must be small (it is for the walk).
 
@@ -12,7 +12,7 @@ Figures, as in the study's summary rows:
 - `outside_h_rms`, `outside_h_max`: horizontal error at reference epochs outside every outage
   (and after the FMU's alignment);
 - `inside_3sigma`: share of reference epochs inside outages whose horizontal error is within
-  3 sigma, sigma = sqrt(sd_n^2 + sd_e^2) ... per axis: |dn| <= 3 sd_n and |de| <= 3 sd_e;
+  the reported 3 sigma on both axes (|dn| <= 3 sd_n and |de| <= 3 sd_e);
 - `v_rms`: vertical error RMS after alignment.
 """
 
@@ -22,14 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-A, E2 = 6378137.0, 6.69437999014e-3
-
-
-def radii(lat_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Meridian and prime-vertical radii of curvature (m) of WGS84."""
-    s2 = np.sin(np.radians(lat_deg)) ** 2
-    w = np.sqrt(1.0 - E2 * s2)
-    return A * (1 - E2) / w**3, A / w
+from harness.scoring.errors import radii
 
 
 @dataclass
@@ -66,17 +59,23 @@ def score(replay) -> Score:
     ref, out, t = replay.sources.reference, replay.outputs, replay.t_gpst
     aligned = t[np.flatnonzero(out["nav_status"] != 0)[0]] if np.any(out["nav_status"]) else t[-1]
     keep = (ref.time >= max(t[0], aligned)) & (ref.time <= t[-1])
+    keep &= ref.time < t[-1]
     rt = ref.time[keep]
-    at = {k: np.interp(rt, t, out[k]) for k in out}
-    rm, rn = radii(ref.lat[keep])
+    row = np.searchsorted(t, rt, side="right")
+    at = {k: out[k][row] for k in out}
+    lead = (t[row] - rt)[:, None]
+    v = np.nan_to_num(ref.vel[keep] * [1.0, 1.0, -1.0])  # NED
+    rm, rn = radii(np.radians(ref.lat[keep]))
     h_ref = ref.height[keep]
     err = np.column_stack(
         [
             np.radians(at["nav_lat"] - ref.lat[keep]) * (rm + h_ref),
-            np.radians(at["nav_lon"] - ref.lon[keep]) * (rn + h_ref) * np.cos(np.radians(ref.lat[keep])),
+            np.radians(at["nav_lon"] - ref.lon[keep])
+            * (rn + h_ref)
+            * np.cos(np.radians(ref.lat[keep])),
             -(at["nav_alt"] - h_ref),
         ]
-    )
+    ) - v * lead
     sd = np.column_stack([at["nav_sd_n"], at["nav_sd_e"], at["nav_sd_d"]])
     inside = replay.outages.inside(rt)
     h = np.hypot(err[:, 0], err[:, 1])

@@ -1,0 +1,121 @@
+"""`gpsins replay`: config, outages, the timeline the FMU sees, refusals of logs that do not fit
+together, and the walk through the FMU (FMPy and gpsins-hil)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from harness.logs import LogError
+from harness.replay.config import ConfigError, load_config
+from harness.replay.outages import parse_outages
+from harness.replay.run import prepare
+from harness.replay.timeline import SNAP, build_timeline
+
+from test_replay_logs import POS_HEAD, pos_line
+
+T0 = 1756402240.0  # 2025/08/28 17:30:40 GPST
+
+CONFIG = """
+name = "synthetic"
+[imu]
+file = "imu.csv"
+columns = ["time", "gx", "gy", "gz", "ax", "ay", "az"]
+max_gap = 0.05
+[gnss]
+file = "gnss.pos"
+[reference]
+file = "gnss.pos"
+[fmu.parameters]
+mode = 2
+imu_input = 1
+{extra}
+"""
+
+
+def dataset(tmp_path, imu_times, fix_times, extra="") -> object:
+    """A data set at rest: IMU rows at `imu_times`, fixes at `fix_times` (GPST s)."""
+    (tmp_path / "imu.csv").write_text(
+        "".join(f"{float(t)!r},0,0,0,0,0,-9.8\n" for t in imu_times)
+    )
+    lines = []
+    for t in fix_times:
+        whole = int(np.floor(t))
+        frac = t - whole
+        stamp = f"2025/08/28 17:{30 + (whole - 1756402200) // 60:02d}:"
+        stamp += f"{(whole - 1756402200) % 60:02d}.{round(frac * 1000):03d}"
+        lines.append(pos_line(stamp, vn=0.0, vu=0.0))
+    (tmp_path / "gnss.pos").write_text(POS_HEAD + "".join(lines))
+    (tmp_path / "replay.toml").write_text(CONFIG.format(extra=extra))
+    return load_config(tmp_path)
+
+
+def test_outage_specs():
+    o = parse_outages("40:15:45", 100.0, 250.0)
+    np.testing.assert_allclose(o.windows, [[140, 155], [185, 200], [230, 245]])
+    assert list(o.inside([139.9, 140.0, 154.9, 155.0])) == [False, True, True, False]
+    o = parse_outages("10-20,30-35", 100.0, 250.0)
+    np.testing.assert_allclose(o.windows, [[110, 120], [130, 135]])
+    assert parse_outages("off", 0, 1).windows.shape == (0, 2)
+    for bad in ("40:15:10", "40:15", "20-10", "1-5,4-8", "a:b:c"):
+        with pytest.raises(ValueError, match="outage spec"):
+            parse_outages(bad, 0.0, 100.0)
+
+
+def test_timeline_fuses_each_fix_at_its_time_with_positive_steps():
+    t = T0 + 0.5 + np.cumsum(np.r_[0, np.full(99, 0.006), 0.009, np.full(99, 0.007)])
+    rng = np.random.default_rng(2)
+    gyro, accel = rng.normal(size=(200, 3)), rng.normal(size=(200, 3))
+    fixes = np.array([T0 + 0.75, t[50] + SNAP / 2, T0 + 1.5])  # between, at, between samples
+    tl = build_timeline(t, gyro, accel, fixes, {"gps_lat": np.array([1.0, 2.0, 3.0])})
+    p = tl.inputs.times
+    assert tl.origin == T0 and np.all(np.diff(p) > 0) and np.diff(p).min() >= SNAP
+    assert len(p) == len(t) + 2  # two fixes between samples, one snapped
+    np.testing.assert_allclose(p[tl.fix_step] + T0, [fixes[0], t[50], fixes[2]], atol=1e-9)
+    fix = tl.inputs.integer["gps_fix"]
+    assert fix[tl.fix_step[0] - 1] == 0 and fix[tl.fix_step[0]] == 1
+    assert tl.inputs.real["gps_lat"][tl.fix_step[2]] == 3.0
+    # every step [p_k, p_k+1] carries the sample that ends at or after p_k+1
+    k = np.searchsorted(t - T0, p[1:] - SNAP / 2)
+    np.testing.assert_array_equal(tl.inputs.real["imu_gyro_x"], gyro[k, 0])
+    assert tl.inputs.real["imu_accel_z"][0] == accel[1, 2]
+    # a fix split step keeps the sample's rate on both parts
+    j = tl.fix_step[0]
+    assert tl.inputs.real["imu_gyro_y"][j - 1] == tl.inputs.real["imu_gyro_y"][j]
+
+
+def test_imu_gap_longer_than_max_gap_names_the_line(tmp_path, fmu_path):
+    t = T0 + 1 + 0.01 * np.arange(300)
+    t[150:] += 0.2
+    cfg = dataset(tmp_path, t, T0 + 1.25 + 0.25 * np.arange(8))
+    with pytest.raises(LogError, match=r"imu.csv:151: 0.210 s without IMU samples"):
+        prepare(cfg, fmu_path, "off")
+
+
+def test_gnss_not_overlapping_the_imu_is_refused(tmp_path, fmu_path):
+    cfg = dataset(tmp_path, T0 + 1 + 0.01 * np.arange(300), T0 + 10 + 0.25 * np.arange(8))
+    with pytest.raises(LogError, match=r"gnss.pos: no fix of quality \[1, 2\] within the IMU"):
+        prepare(cfg, fmu_path, "off")
+
+
+def test_a_name_the_fmu_lacks_is_refused_before_running(tmp_path, fmu_path):
+    cfg = dataset(tmp_path, T0 + 1 + 0.01 * np.arange(300), T0 + 1.25 + 0.25 * np.arange(8),
+                  extra="no_such_parameter = 1.0\nmode_x = 2")  # fmt: skip
+    with pytest.raises(ConfigError, match=r"has no variable \['no_such_parameter', 'mode_x'\]"):
+        prepare(cfg, fmu_path, "off")
+    cfg = dataset(tmp_path, T0 + 1 + 0.01 * np.arange(300), T0 + 1.25 + 0.25 * np.arange(8),
+                  extra="nav_lat = 1.0")  # fmt: skip
+    with pytest.raises(ConfigError, match=r"\['nav_lat'\] are not parameters"):
+        prepare(cfg, fmu_path, "off")
+
+
+def test_config_errors_name_file_and_key(tmp_path):
+    (tmp_path / "replay.toml").write_text('name = "x"\n[imu]\nfile = "a.csv"\n')
+    with pytest.raises(ConfigError, match=r"replay.toml \[imu\]: missing key 'columns'"):
+        load_config(tmp_path)
+    (tmp_path / "replay.toml").write_text(CONFIG.format(extra="") + "\n[gpss]\nfile = 'x'\n")
+    with pytest.raises(ConfigError, match=r"unknown keys \['gpss'\]"):
+        load_config(tmp_path)
+    (tmp_path / "replay.toml").write_text(CONFIG.format(extra="align = 'two'"))
+    with pytest.raises(ConfigError, match="align = 'two' is not a number"):
+        load_config(tmp_path)
