@@ -128,7 +128,8 @@ def read_imu_csv(path: str | Path, columns: ImuColumns) -> ImuLog:
                 skipped.add("duplicate time stamp", number)
                 continue
             raise LogError(
-                path, f"time stamp {values[6]} goes back from {rows[-1][6]} (line {numbers[-1]})",
+                path,
+                f"time stamp {values[6]} goes back from {rows[-1][6]} (line {numbers[-1]})",
                 number,
             )
         rows.append(values)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from dataclasses import replace
 from pathlib import Path
 
 from harness.logs import LogError
@@ -36,6 +37,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         help="development fallback for an FMU without imu_mount_*/align=2: rotate and align "
         "in the harness",
     )
+    p.add_argument(
+        "--reference-quality",
+        default=None,
+        help="Q flags of the reference, e.g. 1,2 (default: the config's [reference] quality)",
+    )
     p.add_argument("--out", default="report", help="folder for the figures and JSON")
     p.set_defaults(func=cmd_replay)
     return p
@@ -51,6 +57,9 @@ def cmd_replay(args: argparse.Namespace) -> int:
         raise SystemExit(f"error: FMU {args.fmu} not found; build it with `make fmu`")
     try:
         cfg = load_config(args.dataset)
+        if args.reference_quality:
+            q = tuple(int(x) for x in args.reference_quality.split(","))
+            cfg = replace(cfg, reference=replace(cfg.reference, quality=q))
         replay = run_replay(cfg, args.fmu, args.outage, args.seconds, args.runner, args.outside)
     except (ConfigError, LogError, ValueError) as e:
         raise SystemExit(f"error: {e}") from e

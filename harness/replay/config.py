@@ -70,7 +70,7 @@ def _take(table: dict, key: str, kind: type | tuple, where: str, default: Any = 
             raise ConfigError(f"{where}: missing key {key!r}")
         return default
     value = table[key]
-    if not isinstance(value, kind) or isinstance(value, bool) and kind in (int, float, (int, float)):
+    if not isinstance(value, kind) or (isinstance(value, bool) and kind is not bool):
         raise ConfigError(f"{where}: {key} = {value!r} is not {kind}")
     return value
 
@@ -109,8 +109,18 @@ def load_config(path: str | Path) -> ReplayConfig:
     w = f"{path} [imu]"
     _known(
         imu_t,
-        {"file", "columns", "accel_unit", "gyro_unit", "time_unit", "header_lines",
-         "skip_bad_lines", "timetag", "time_offset", "max_gap"},
+        {
+            "file",
+            "columns",
+            "accel_unit",
+            "gyro_unit",
+            "time_unit",
+            "header_lines",
+            "skip_bad_lines",
+            "timetag",
+            "time_offset",
+            "max_gap",
+        },
         w,
     )
     columns = ImuColumns(
@@ -160,9 +170,7 @@ def check_against_fmu(names: list[str], model_variables: dict[str, Any], kind: s
     """Raise ConfigError listing every name the FMU does not have as a `kind` variable
     (`parameter` or `input`)."""
     missing = [n for n in names if n not in model_variables]
-    wrong = [
-        n for n in names if n in model_variables and model_variables[n].causality != kind
-    ]
+    wrong = [n for n in names if n in model_variables and model_variables[n].causality != kind]
     if missing or wrong:
         parts = []
         if missing:

@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 
 from harness.logs.gpst import gpst_text
+from harness.replay.score import Score
 from harness.report.figures import _save, plt
 from harness.report.page import table_html, write_page
 from harness.report.summary import write_summary
-from harness.replay.score import Score
 from harness.scoring.errors import radii
 
 

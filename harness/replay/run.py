@@ -72,7 +72,10 @@ def fix_values(src: Sources, sigmas: bool, velocity: bool) -> dict[str, np.ndarr
 
 
 def prepare(
-    cfg: ReplayConfig, fmu: str | Path, outage_spec: str | None, seconds: float | None = None,
+    cfg: ReplayConfig,
+    fmu: str | Path,
+    outage_spec: str | None,
+    seconds: float | None = None,
     use_outside: bool = False,
 ) -> tuple[Sources, Timeline, Outages, dict[str, Any], list[str]]:
     """Read, check and lay out everything a run needs; raise before the FMU is touched."""
@@ -93,8 +96,13 @@ def prepare(
         if params.get("align") == 2:
             params.update(
                 dev.initial_state(
-                    t, gyro, accel, g.time, g.vel * [1, 1, -1],
-                    float(params.get("align_time", 1.0)), speed,
+                    t,
+                    gyro,
+                    accel,
+                    g.time,
+                    g.vel * [1, 1, -1],
+                    float(params.get("align_time", 1.0)),
+                    speed,
                 )
             )
             j = int(np.argmin(abs(g.time - t[0])))

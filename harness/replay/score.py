@@ -67,15 +67,18 @@ def score(replay) -> Score:
     v = np.nan_to_num(ref.vel[keep] * [1.0, 1.0, -1.0])  # NED
     rm, rn = radii(np.radians(ref.lat[keep]))
     h_ref = ref.height[keep]
-    err = np.column_stack(
-        [
-            np.radians(at["nav_lat"] - ref.lat[keep]) * (rm + h_ref),
-            np.radians(at["nav_lon"] - ref.lon[keep])
-            * (rn + h_ref)
-            * np.cos(np.radians(ref.lat[keep])),
-            -(at["nav_alt"] - h_ref),
-        ]
-    ) - v * lead
+    err = (
+        np.column_stack(
+            [
+                np.radians(at["nav_lat"] - ref.lat[keep]) * (rm + h_ref),
+                np.radians(at["nav_lon"] - ref.lon[keep])
+                * (rn + h_ref)
+                * np.cos(np.radians(ref.lat[keep])),
+                -(at["nav_alt"] - h_ref),
+            ]
+        )
+        - v * lead
+    )
     sd = np.column_stack([at["nav_sd_n"], at["nav_sd_e"], at["nav_sd_d"]])
     inside = replay.outages.inside(rt)
     h = np.hypot(err[:, 0], err[:, 1])

@@ -5,14 +5,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from test_replay_logs import POS_HEAD, pos_line
 
 from harness.logs import LogError
 from harness.replay.config import ConfigError, load_config
 from harness.replay.outages import parse_outages
 from harness.replay.run import prepare
 from harness.replay.timeline import SNAP, build_timeline
-
-from test_replay_logs import POS_HEAD, pos_line
 
 T0 = 1756402240.0  # 2025/08/28 17:30:40 GPST
 
@@ -35,9 +34,7 @@ imu_input = 1
 
 def dataset(tmp_path, imu_times, fix_times, extra="") -> object:
     """A data set at rest: IMU rows at `imu_times`, fixes at `fix_times` (GPST s)."""
-    (tmp_path / "imu.csv").write_text(
-        "".join(f"{float(t)!r},0,0,0,0,0,-9.8\n" for t in imu_times)
-    )
+    (tmp_path / "imu.csv").write_text("".join(f"{float(t)!r},0,0,0,0,0,-9.8\n" for t in imu_times))
     lines = []
     for t in fix_times:
         whole = int(np.floor(t))
@@ -119,3 +116,53 @@ def test_config_errors_name_file_and_key(tmp_path):
     (tmp_path / "replay.toml").write_text(CONFIG.format(extra="align = 'two'"))
     with pytest.raises(ConfigError, match="align = 'two' is not a number"):
         load_config(tmp_path)
+
+
+# --- the walk (data/walk_0827), a real log ------------------------------------------------
+WALK = "data/walk_0827"
+#: The full run (`python -m harness replay data/walk_0827`, outages 40:15:45): outage 1 ends
+#: 2.20 m off, outside the outages at most 0.082 m, 97 % of outage epochs inside 3 sigma.
+#: The first 60 s hold that outage whole, so the slice must give the same figures; the bounds
+#: leave room for a better filter, not for a broken one (a wrong mounting sign or clock
+#: gives tens of metres).
+FULL_OUTAGE_END, FULL_OUTSIDE_MAX = 2.20, 0.082
+
+
+def _features(fmu_path) -> bool:
+    from fmpy import read_model_description
+
+    names = {v.name for v in read_model_description(str(fmu_path)).modelVariables}
+    return {"imu_mount_roll", "align_speed", "gps_sd_h"} <= names
+
+
+@pytest.fixture(scope="module")
+def walk_slice(fmu_path):
+    from harness.replay.run import run_replay
+
+    cfg = load_config(WALK)
+    return run_replay(cfg, fmu_path, "40:15:45", seconds=60.0, use_outside=not _features(fmu_path))
+
+
+def test_walk_slice_regression(walk_slice):
+    from harness.replay.score import score
+
+    f = {k: v for k, (v, _) in score(walk_slice).figures.items()}
+    assert f["outages_scored"] == 1
+    assert f["outage_end_h_max"] < 1.5 * FULL_OUTAGE_END
+    assert f["outside_h_max"] < 2.0 * FULL_OUTSIDE_MAX
+    assert f["inside_3sigma"] >= 0.9
+    assert f["reference_epochs"] > 200
+
+
+def test_walk_through_gpsins_hil_gives_the_same_outputs(fmu_path, walk_slice):
+    from harness.replay.run import run_replay
+    from harness.replay.score import score
+
+    cfg = load_config(WALK)
+    hil = run_replay(
+        cfg, fmu_path, "40:15:45", seconds=60.0, runner="hil", use_outside=walk_slice.outside
+    )
+    assert np.array_equal(hil.t_gpst, walk_slice.t_gpst)
+    for name, values in walk_slice.outputs.items():
+        assert np.array_equal(hil.outputs[name], values), name
+    assert score(hil).figures == score(walk_slice).figures

@@ -120,7 +120,9 @@ def test_timetags_refuse_garbage_and_detect_crlf(tmp_path):
 
 def test_pos_reads_rtklib_calendar_and_week_time(tmp_path):
     p = tmp_path / "a.pos"
-    p.write_text(POS_HEAD + pos_line("2025/08/28 17:30:39.750") + pos_line("2025/08/28 17:30:40.000", q=2))
+    p.write_text(
+        POS_HEAD + pos_line("2025/08/28 17:30:39.750") + pos_line("2025/08/28 17:30:40.000", q=2)
+    )
     log = read_pos(p)
     assert log.time[0] == pytest.approx(1756402239.75)
     assert list(log.q) == [1, 2]
@@ -135,13 +137,19 @@ def test_pos_reads_rtklib_calendar_and_week_time(tmp_path):
 
 def test_pos_bad_lines_refused_repeats_counted(tmp_path):
     p = tmp_path / "a.pos"
-    p.write_text(POS_HEAD + pos_line("2025/08/28 17:30:39.750") + "2025/08/28 17:30:40.000 40.0 -105\n")
+    p.write_text(
+        POS_HEAD + pos_line("2025/08/28 17:30:39.750") + "2025/08/28 17:30:40.000 40.0 -105\n"
+    )
     with pytest.raises(LogError, match=r"a.pos:4: cannot read solution line"):
         read_pos(p)
-    p.write_text(POS_HEAD + pos_line("2025/08/28 17:30:39.750") * 2 + pos_line("2025/08/28 17:30:40.000"))
+    p.write_text(
+        POS_HEAD + pos_line("2025/08/28 17:30:39.750") * 2 + pos_line("2025/08/28 17:30:40.000")
+    )
     log = read_pos(p)
     assert log.skipped["repeated epoch"] == 1 and len(log.time) == 2
-    p.write_text(POS_HEAD + pos_line("2025/08/28 17:30:40.000") + pos_line("2025/08/28 17:30:39.750"))
+    p.write_text(
+        POS_HEAD + pos_line("2025/08/28 17:30:40.000") + pos_line("2025/08/28 17:30:39.750")
+    )
     with pytest.raises(LogError, match=r":4: epoch .* goes backwards"):
         read_pos(p)
     p.write_text("%  GPST  x-ecef(m) y-ecef(m) z-ecef(m) Q ns\n2025/08/28 17:30:40.000 1 2 3 1 9\n")
