@@ -29,9 +29,30 @@ def cmd_gnss_raw(args: argparse.Namespace) -> int:
         with tempfile.TemporaryDirectory() as tmp:
             obs, nav = rtklib.to_rinex(args.ubx, tmp)
             spp = read_pos(rtklib.spp(obs, nav, Path(tmp) / "spp.pos", args.mask))
-    if args.ref:
-        for line in score(fe, fixes, read_pos(args.ref), spp).lines():
-            print(line)
+    if not args.ref:
+        return 0
+    ref = read_pos(args.ref)
+    for line in score(fe, fixes, ref, spp).lines():
+        print(line)
+    if args.tight or args.withheld:
+        from harness.gnss_raw.tight import coupled_run
+
+        names = {3: "TC (mode 3)", 2: "LC on the FMU's fix (mode 2)", 0: "INS only (mode 0)"}
+        for mode in (3, 2, 0):
+            run = coupled_run(args.fmu, fe, args.dataset, mode)
+            print(run.summary(ref).line(names[mode]))
+    if args.withheld:
+        from harness.gnss_raw.withheld import WINDOW_LENGTH_S, WINDOW_START_S, run_windows
+
+        print(
+            f"withheld satellites {WINDOW_START_S:.0f}-{WINDOW_START_S + WINDOW_LENGTH_S:.0f} s"
+            " after the first epoch; horizontal error vs RTK fixed (m):"
+        )
+        for r in run_windows(args.fmu, fe, args.dataset, ref):
+            print(
+                f"  {r.n_sats} satellites  {'TC' if r.mode == 3 else 'LC'}  at end"
+                f" {r.end_error:6.2f}  max {r.max_error:6.2f}  drift over the window {r.drift:6.2f}"
+            )
     return 0
 
 
@@ -43,4 +64,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     s.add_argument("--fmu", default="target/fmu/gpsins.fmu")
     s.add_argument("--mask", type=float, default=DEFAULT_MASK_DEG, help="elevation mask (deg)")
     s.add_argument("--no-rtklib", action="store_true", help="skip the rnx2rtkp comparison")
+    s.add_argument("--dataset", default="data/walk_0827", help="replay data set with the IMU")
+    s.add_argument("--tight", action="store_true", help="also TC, LC and INS-only with the IMU")
+    s.add_argument("--withheld", action="store_true", help="also the withheld-satellite windows")
     s.set_defaults(func=cmd_gnss_raw)
