@@ -41,6 +41,9 @@ def cmd_gnss_raw(args: argparse.Namespace) -> int:
         for mode in (3, 2, 0):
             run = coupled_run(args.fmu, fe, args.dataset, mode)
             print(run.summary(ref).line(names[mode]))
+            print(f"{'':28s} horizontal velocity RMSE {run.velocity_rmse(ref):.3f} m/s")
+        print(f"{'FMU gnss_vn/ve (Doppler)':28s} horizontal velocity RMSE", end=" ")
+        print(f"{run.velocity_rmse(ref, 'gnss'):.3f} m/s")
     if args.withheld:
         from harness.gnss_raw.withheld import WINDOW_LENGTH_S, WINDOW_START_S, run_windows
 

@@ -24,7 +24,8 @@ Q_FIX, Q_FLOAT, Q_SINGLE = 1, 2, 5
 
 @dataclass(frozen=True)
 class PosFile:
-    """Solutions of a `.pos` file: (n,) arrays; lat, lon in deg, height in m (ellipsoidal)."""
+    """Solutions of a `.pos` file: (n,) arrays; lat, lon in deg, height in m (ellipsoidal);
+    `v_neu` (n, 3) north, east, up velocity (m/s) when every line has it, else None."""
 
     week: np.ndarray
     tow: np.ndarray
@@ -33,6 +34,7 @@ class PosFile:
     height: np.ndarray
     quality: np.ndarray
     n_sats: np.ndarray
+    v_neu: np.ndarray | None = None
 
 
 def _time(fields: list[str]) -> tuple[int, float, int]:
@@ -56,9 +58,9 @@ def read_pos(path: str | Path) -> PosFile:
         try:
             week, tow, i = _time(fields)
             lat, lon, h = (float(v) for v in fields[i : i + 3])
-            rows.append(
-                (week, tow, lat, lon, h, int(float(fields[i + 3])), int(float(fields[i + 4])))
-            )
+            q, ns = (int(float(v)) for v in fields[i + 3 : i + 5])
+            vel = [float(v) for v in fields[i + 13 : i + 16]]
+            rows.append((week, tow, lat, lon, h, q, ns, vel if len(vel) == 3 else None))
         except (ValueError, IndexError) as err:
             raise ValueError(f"{path}:{number}: not an RTKLIB lat/lon/height line ({err})") from err
     if not rows:
@@ -72,6 +74,7 @@ def read_pos(path: str | Path) -> PosFile:
         height=np.array(cols[4]),
         quality=np.array(cols[5], int),
         n_sats=np.array(cols[6], int),
+        v_neu=None if any(v is None for v in cols[7]) else np.array(cols[7]),
     )
 
 

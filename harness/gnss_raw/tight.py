@@ -43,7 +43,10 @@ RAW_GNSS_PARAMS = {
     "clock_bias_noise": 0.5,
     "clock_drift_noise": 0.5,
 }
-OUTPUTS = ("nav_lat", "nav_lon", "nav_alt", "nav_status", "sats_used", "gnss_valid")
+OUTPUTS = (
+    "nav_lat", "nav_lon", "nav_alt", "nav_vn", "nav_ve", "nav_status", "sats_used", "gnss_valid",
+    "nav_clock_drift", "gnss_vn", "gnss_ve",
+)  # fmt: skip
 
 
 @dataclass(eq=False)
@@ -66,6 +69,16 @@ class CoupledRun:
     def summary(self, ref: PosFile) -> ErrorSummary:
         """Error summary over the whole log."""
         return ErrorSummary.of(self.errors_at(ref))
+
+    def velocity_rmse(self, ref: PosFile, prefix: str = "nav") -> float:
+        """Horizontal velocity RMSE (m/s) of `prefix`_vn/ve ("nav", or "gnss" for the FMU's
+        GNSS-only Doppler velocity) against the fixed reference epochs' velocities."""
+        ref_t = ref.week * WEEK_S + ref.tow + GPS_ORIGIN_UNIX
+        keep = (ref.quality == Q_FIX) & (ref_t >= self.t_gpst[0]) & (ref_t <= self.t_gpst[-1])
+        at = ref_t[keep]
+        dn = np.interp(at, self.t_gpst, self.outputs[prefix + "_vn"]) - ref.v_neu[keep, 0]
+        de = np.interp(at, self.t_gpst, self.outputs[prefix + "_ve"]) - ref.v_neu[keep, 1]
+        return float(np.sqrt(np.mean(dn**2 + de**2)))
 
 
 def _gnss_track(fe: FrontEnd) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

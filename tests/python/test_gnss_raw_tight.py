@@ -39,6 +39,8 @@ def test_tight_coupling_follows_the_raw_fix_without_fault(fmu_path, fe, ref):
     # The error is the satellites' own (1-7 m offsets per satellite through the whole log, no
     # redundancy with four): coupling cannot remove it, but must not add to it much.
     assert tc.h_rmse < 1.15 * 8.47
+    # The velocity is where the IMU helps: better than the FMU's own Doppler velocity.
+    assert run.velocity_rmse(ref) < 0.85 * run.velocity_rmse(ref, "gnss")
 
 
 def test_withheld_satellites_fused_without_fault(fmu_path, fe, ref):
