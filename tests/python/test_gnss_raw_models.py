@@ -141,3 +141,38 @@ def test_relativistic_clock_term():
         expected = f * r_dot_v / math.sqrt(3.986005e14)
         assert rel == pytest.approx(expected, abs=0.3e-9)
         assert abs(rel) < 20e-9
+
+
+def test_l1_clock_subtracts_the_group_delay():
+    # IS-GPS-200 20.3.3.3.3.2: (dt_SV)_L1 = dt_SV - T_GD; G23's TGD is -8.4 ns (2.5 m).
+    from harness.gnss_raw.orbit import l1_clock
+
+    eph = _ephemeris()
+    assert l1_clock(eph, 1e-4) == pytest.approx(1e-4 - 9.313e-10, abs=1e-20)
+
+
+def test_channel_plan_keeps_the_twelve_highest_and_counts_the_rest():
+    from harness.gnss_raw.channels import plan_channels
+    from harness.gnss_raw.drops import DropCounter
+    from harness.gnss_raw.observations import EpochMeasurements, SatMeasurement
+
+    def sat(prn: int, el_deg: float) -> SatMeasurement:
+        z = np.zeros(3)
+        return SatMeasurement(prn, 2e7, 0.0, z, z, math.radians(el_deg), 0.0, 0.0, 0.0, 0.0)
+
+    first = [sat(p, 20.0 + 4 * p) for p in range(1, 15)] + [sat(20, 5.0)]  # 14 above 15 deg
+    second = [sat(p, 20.0 + 4 * p) for p in range(2, 15)] + [sat(1, 90.0)]  # PRN 1 now highest
+    epochs = [
+        EpochMeasurements(2381, 0.0, tuple(first)),
+        EpochMeasurements(2381, 1.0, tuple(second)),
+    ]
+    drops = DropCounter()
+    plan = plan_channels(epochs, math.radians(15.0), drops)
+    prns = [[s.prn if s else 0 for s in ch] for ch in plan]
+    assert sorted(prns[0]) == list(range(3, 15))  # the twelve highest
+    assert drops["below elevation mask"] == 1 and drops["over channel count"] == 2 + 2
+    for k, p in enumerate(prns[0]):  # a satellite still tracked keeps its channel
+        if p in prns[1] and p != 3:
+            assert prns[1][k] == p
+    assert 1 in prns[1] and 3 not in prns[1]  # PRN 1 rose above PRN 3 and took its channel
+    assert prns[1][prns[0].index(3)] == 1
