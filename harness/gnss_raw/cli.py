@@ -17,7 +17,7 @@ from harness.gnss_raw.scoring import score
 
 def cmd_gnss_raw(args: argparse.Namespace) -> int:
     """Run the front end, the FMU and (if installed) RTKLIB; print the comparison."""
-    fe = front_end(args.ubx, args.mask)
+    fe = front_end(args.ubx, args.mask, causal=args.causal)
     for line in fe.report():
         print(line, file=sys.stderr if line.startswith("read problem") else sys.stdout)
     fixes = fmu_gnss_fixes(args.fmu, fe)
@@ -32,7 +32,9 @@ def cmd_gnss_raw(args: argparse.Namespace) -> int:
     if not args.ref:
         return 0
     ref = read_pos(args.ref)
-    for line in score(fe, fixes, ref, spp).lines():
+    qualities = tuple(int(q) for q in args.ref_quality.split(","))
+    print(f"reference: {args.ref}, epochs of quality {list(qualities)}")
+    for line in score(fe, fixes, ref, spp, qualities).lines():
         print(line)
     if args.tight or args.withheld:
         from harness.gnss_raw.tight import coupled_run
@@ -65,8 +67,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     s.add_argument("--ubx", default="data/walk_0827/gnss_1730.ubx", help="u-blox log")
     s.add_argument("--ref", default="data/walk_0827/gnss_1730_sf.pos", help="RTK reference .pos")
     s.add_argument("--fmu", default="target/fmu/gpsins.fmu")
+    s.add_argument(
+        "--ref-quality", default="1", help="reference qualities scored (1 fixed, 2 float): 1 or 1,2"
+    )
     s.add_argument("--mask", type=float, default=DEFAULT_MASK_DEG, help="elevation mask (deg)")
     s.add_argument("--no-rtklib", action="store_true", help="skip the rnx2rtkp comparison")
+    s.add_argument(
+        "--causal", action="store_true", help="an ephemeris only from its reception (real time)"
+    )
     s.add_argument("--dataset", default="data/walk_0827", help="replay data set with the IMU")
     s.add_argument("--tight", action="store_true", help="also TC, LC and INS-only with the IMU")
     s.add_argument("--withheld", action="store_true", help="also the withheld-satellite windows")

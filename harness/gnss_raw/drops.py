@@ -10,6 +10,7 @@ REASONS = (
     "signal not used",  # GPS other than L1 C/A
     "pseudorange invalid",  # the receiver's prValid flag is clear
     "no ephemeris",
+    "ephemeris not yet received",  # real-time (causal) use only
     "unhealthy",
     "outside fit interval",
     "no position yet",  # fewer than four usable satellites for the first position

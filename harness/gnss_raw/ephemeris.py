@@ -38,6 +38,7 @@ class Ephemeris:
     sf1: Subframe1
     sf2: Subframe2
     sf3: Subframe3
+    received_tow: float = -1.0
 
     @property
     def iode(self) -> int:
@@ -99,12 +100,17 @@ class EphemerisStore:
     def _refuse(self, reason: str) -> None:
         self.refused[reason] = self.refused.get(reason, 0) + 1
 
-    def select(self, prn: int, tow: float) -> tuple[Ephemeris | None, str]:
+    def select(self, prn: int, tow: float, causal: bool = False) -> tuple[Ephemeris | None, str]:
         """The ephemeris for `prn` at `tow` (nearest toe among the healthy ones within their fit
-        interval), or None with the reason."""
+        interval), or None with the reason. `causal`: only those received by `tow` (as in real
+        time; otherwise any in the log, as RTKLIB's post-processing does)."""
         sets = self.ephemerides.get(prn)
         if not sets:
             return None, "no ephemeris"
+        if causal:
+            sets = [e for e in sets if e.received_tow <= tow]
+            if not sets:
+                return None, "ephemeris not yet received"
         healthy = [e for e in sets if e.healthy]
         if not healthy:
             return None, "unhealthy"
@@ -150,6 +156,6 @@ def build_store(subframes: list[Subframe]) -> EphemerisStore:
         known = store.ephemerides.setdefault(sf.sv, [])
         if known and known[-1].sf1 == sf1 and known[-1].sf2 == sf2 and known[-1].sf3 == sf3:
             continue
-        eph = Ephemeris(sf.sv, full_week(sf1.week10, week), sf1, sf2, sf3)
+        eph = Ephemeris(sf.sv, full_week(sf1.week10, week), sf1, sf2, sf3, sf.tow)
         known.append(eph)
     return store

@@ -84,12 +84,14 @@ def correct_epoch(
     store: EphemerisStore,
     drops: DropCounter,
     previous_position: np.ndarray | None,
+    causal: bool = False,
 ) -> tuple[EpochMeasurements, np.ndarray | None]:
-    """Corrected measurements of `epoch` and the receiver position used for the geometry."""
+    """Corrected measurements of `epoch` and the receiver position used for the geometry;
+    `causal` uses only ephemerides received by the epoch."""
     coefficients = store.iono or DEFAULT_COEFFICIENTS
     staged = []
     for prn, m in sorted(_gps_l1(epoch, drops).items()):
-        eph, reason = store.select(prn, epoch.tow)
+        eph, reason = store.select(prn, epoch.tow, causal)
         if eph is None:
             drops.drop(reason)
             continue
@@ -127,12 +129,12 @@ def correct_epoch(
 
 
 def correct_log(
-    epochs: list[RawEpoch], store: EphemerisStore, drops: DropCounter
+    epochs: list[RawEpoch], store: EphemerisStore, drops: DropCounter, causal: bool = False
 ) -> list[EpochMeasurements]:
     """Every epoch corrected, in order."""
     out = []
     position = None
     for epoch in epochs:
-        em, position = correct_epoch(epoch, store, drops, position)
+        em, position = correct_epoch(epoch, store, drops, position, causal)
         out.append(em)
     return out

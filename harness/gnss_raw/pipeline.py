@@ -69,13 +69,15 @@ def front_end(
     ubx: str | Path,
     mask_deg: float = DEFAULT_MASK_DEG,
     schedule: tuple[CoverageWindow, ...] = (),
+    causal: bool = False,
 ) -> FrontEnd:
     """Read `ubx` and build the FMU channels; `schedule` withholds satellites (s from the
-    first epoch)."""
+    first epoch); `causal` uses an ephemeris only from the epoch it was received (real time)
+    instead of everywhere in the log (post-processing, RTKLIB's way)."""
     log = read_ubx(ubx)
     store = build_store(log.subframes)
     drops = DropCounter()
-    corrected = correct_log(log.epochs, store, drops)
+    corrected = correct_log(log.epochs, store, drops, causal)
     epochs = [e for e in corrected if e.sats]
     if not epochs:
         raise ValueError(f"{ubx}: no epoch with a usable GPS measurement")

@@ -39,9 +39,9 @@ class GnssOnlyScore:
 
     def lines(self) -> list[str]:
         """Printable summary."""
-        out = [self.fmu.line("FMU gnss_* vs RTK fixed")]
+        out = [self.fmu.line("FMU gnss_* vs RTK reference")]
         if self.rtklib is not None:
-            out.append(self.rtklib.line("rnx2rtkp SPP vs RTK fixed"))
+            out.append(self.rtklib.line("rnx2rtkp SPP vs RTK ref."))
             out.append(
                 f"ratio FMU / RTKLIB horizontal RMSE: {self.fmu.h_rmse / self.rtklib.h_rmse:.4f}"
             )
@@ -53,17 +53,26 @@ class GnssOnlyScore:
         return out
 
 
-def score(fe: FrontEnd, fixes: FmuFixes, ref: PosFile, spp: PosFile | None) -> GnssOnlyScore:
-    """Errors on the epochs where the FMU has a fix, the reference is fixed and (if given)
-    RTKLIB has a solution."""
+def score(
+    fe: FrontEnd,
+    fixes: FmuFixes,
+    ref: PosFile,
+    spp: PosFile | None,
+    qualities: tuple[int, ...] = (Q_FIX,),
+) -> GnssOnlyScore:
+    """Errors on the epochs where the FMU has a fix, the reference has one of `qualities`
+    (default fixed RTK) and (if given) RTKLIB has a solution."""
     j = match_epochs(fixes.tow, ref.tow)
     use = fixes.valid & (j >= 0)
-    use &= ref.quality[np.maximum(j, 0)] == Q_FIX
+    use &= np.isin(ref.quality[np.maximum(j, 0)], qualities)
     if spp is not None:
         k = match_epochs(fixes.tow, spp.tow)
         use &= k >= 0
     if not use.any():
-        raise ValueError("no epoch with an FMU fix, a fixed reference and an RTKLIB solution")
+        raise ValueError(
+            f"no epoch with an FMU fix, a reference of quality {list(qualities)} and an RTKLIB"
+            " solution (a float reference is quality 2)"
+        )
     jr = j[use]
     ref_llh = (ref.lat[jr], ref.lon[jr], ref.height[jr])
     fmu_llh = (fixes.lat[use], fixes.lon[use], fixes.alt[use])
@@ -74,16 +83,19 @@ def score(fe: FrontEnd, fixes: FmuFixes, ref: PosFile, spp: PosFile | None) -> G
         spp_llh = (spp.lat[ks], spp.lon[ks], spp.height[ks])
         rtk = ErrorSummary.of(ned_errors(*spp_llh, *ref_llh))
         diff = np.abs(ned_errors(*fmu_llh, *spp_llh)).max(axis=0)
-    means, rms = residuals(fe, ref)
+    means, rms = residuals(fe, ref, qualities)
     return GnssOnlyScore(fmu, rtk, diff, means, rms)
 
 
-def residuals(fe: FrontEnd, ref: PosFile) -> tuple[dict[int, float], float]:
-    """Mean per PRN and overall RMS of pr_c - range(reference) - epoch mean, on fixed epochs."""
+def residuals(
+    fe: FrontEnd, ref: PosFile, qualities: tuple[int, ...] = (Q_FIX,)
+) -> tuple[dict[int, float], float]:
+    """Mean per PRN and overall RMS of pr_c - range(reference) - epoch mean, on the reference
+    epochs of `qualities`."""
     j = match_epochs(fe.tow, ref.tow)
     per_prn: dict[int, list[float]] = {}
     for e, jj in zip(fe.epochs, j, strict=True):
-        if jj < 0 or ref.quality[jj] != Q_FIX or len(e.sats) < 2:
+        if jj < 0 or ref.quality[jj] not in qualities or len(e.sats) < 2:
             continue
         r0 = geodetic_to_ecef(np.radians(ref.lat[jj]), np.radians(ref.lon[jj]), ref.height[jj])
         res = []

@@ -66,6 +66,7 @@ class Subframe:
         gnss, sv, signal: as in RawMeasurement.
         words: the data words (u-blox layout: for GPS L1 C/A ten words, data in bits 29..6).
         week: GPS week of the last epoch read before it (to resolve the 10-bit week).
+        tow: time of week of that epoch (s): when the subframe was known at the latest.
     """
 
     gnss: str
@@ -73,6 +74,7 @@ class Subframe:
     signal: int
     words: tuple[int, ...]
     week: int
+    tow: float = -1.0
 
 
 @dataclass(frozen=True)
@@ -127,12 +129,12 @@ def _rawx(payload: bytes, offset: int) -> RawEpoch:
     return RawEpoch(week=week, tow=tow, measurements=tuple(meas), offset=offset)
 
 
-def _sfrbx(payload: bytes, week: int) -> Subframe:
+def _sfrbx(payload: bytes, week: int, tow: float) -> Subframe:
     gnss, sv, sig, _f, n, _chn, _version = _SFRBX_HEAD.unpack_from(payload, 0)
     if len(payload) != 8 + 4 * n:
         raise ValueError(f"RXM-SFRBX of {len(payload)} bytes for {n} words")
     words = struct.unpack_from(f"<{n}I", payload, 8)
-    return Subframe(GNSS_NAMES.get(gnss, str(gnss)), sv, sig, words, week)
+    return Subframe(GNSS_NAMES.get(gnss, str(gnss)), sv, sig, words, week, tow)
 
 
 def read_ubx(path: str | Path) -> UbxLog:
@@ -140,7 +142,7 @@ def read_ubx(path: str | Path) -> UbxLog:
     data = Path(path).read_bytes()
     log = UbxLog(path=str(path))
     where = "before the first epoch"
-    week = 0
+    week, tow = 0, -1.0
     pos = 0
     while True:
         start = data.find(SYNC, pos)
@@ -174,10 +176,10 @@ def read_ubx(path: str | Path) -> UbxLog:
             if kind == RAWX:
                 epoch = _rawx(payload, start)
                 log.epochs.append(epoch)
-                week = epoch.week
+                week, tow = epoch.week, epoch.tow
                 where = f"after epoch GPS week {epoch.week} tow {epoch.tow:.3f}"
             else:
-                log.subframes.append(_sfrbx(payload, week))
+                log.subframes.append(_sfrbx(payload, week, tow))
         except (struct.error, ValueError) as err:
             log.problems.append(ReadProblem(log.path, start, where, f"undecodable: {err}"))
     return log

@@ -243,3 +243,20 @@ def test_pos_reader_names_file_and_line(tmp_path):
     p.write_text("% header\n2381 408639.750 40.0 -105.0 1600.0 1 5\n2381 408640.0 40.0 oops\n")
     with pytest.raises(ValueError, match=r"bad.pos:3"):
         read_pos(p)
+
+
+def test_causal_use_waits_for_each_ephemeris(log):
+    """In real time an ephemeris is usable only once its three subframes are in: G10, G23 and
+    G32 complete 26 s into the log, G27 only at 116 s, so a four-satellite fix starts there."""
+    store = build_store(log.subframes)
+    t0 = log.epochs[0].tow
+    done = {p: e[0].received_tow - t0 for p, e in store.ephemerides.items()}
+    assert done == pytest.approx({10: 26.25, 23: 26.25, 32: 26.25, 27: 116.25}, abs=0.01)
+    assert store.select(27, t0 + 100.0, causal=True) == (None, "ephemeris not yet received")
+    assert store.select(27, t0 + 100.0)[0] is not None
+    fe = front_end(UBX, MASK, causal=True)
+    assert fe.epochs[0].tow == pytest.approx(t0 + 116.25, abs=0.01) and len(fe.epochs) == 71
+    assert fe.drops["ephemeris not yet received"] > 0
+    total = sum(len(e.measurements) for e in log.epochs)
+    used = sum(sum(s is not None for s in ch) for ch in fe.plan)
+    assert used + sum(fe.drops.values()) == total
