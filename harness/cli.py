@@ -97,6 +97,12 @@ def main(argv: list[str] | None = None) -> int:
     from harness.system import cosim_cli
 
     cosim_cli.add_parser(sub)
+    from harness.gnss_raw import cli as gnss_raw_cli
+
+    gnss_raw_cli.add_parser(sub)
+    from harness.replay import cli as replay_cli
+
+    replay_cli.add_parser(sub)
     args = p.parse_args(argv)
     return args.func(args)
 
