@@ -3,6 +3,7 @@
 Example:
     python -m harness montecarlo --runs 50 --modes LC,TC --level medium --scenario paper \\
         --workers 2 --out report/montecarlo
+    python -m harness montecarlo --runs 20 --mistune 3 --out report/mc_imu_x3   # mistuned IMU
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ import argparse
 from pathlib import Path
 
 from harness.montecarlo.config import MODES, SCENARIOS, CampaignConfig
+from harness.montecarlo.mistune import SIGMAS, mistune_scales
 from harness.sensors import LEVELS
 
 #: The FMU built by `make fmu`.
@@ -36,6 +38,24 @@ def parse_pair(text: str) -> tuple[str, float]:
     if not sep or not name.strip() or not value == value:
         raise argparse.ArgumentTypeError(f"expected NAME=NUMBER, got {text!r}")
     return name.strip(), value
+
+
+def parse_sensors(text: str) -> tuple[str, ...]:
+    """Parse a sensor list such as imu,gnss, checked against `SIGMAS`."""
+    sensors = tuple(s.strip().lower() for s in text.split(",") if s.strip())
+    unknown = [s for s in sensors if s not in SIGMAS]
+    if unknown or not sensors:
+        raise argparse.ArgumentTypeError(f"sensors must be some of {','.join(SIGMAS)}")
+    return sensors
+
+
+def positive_factor(text: str) -> float:
+    """Parse a mistuning factor: a positive finite number."""
+    try:
+        mistune_scales(float(text))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
+    return float(text)
 
 
 def add_cluster_arguments(p: argparse.ArgumentParser) -> None:
@@ -65,6 +85,21 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         default=[],
         metavar="PARAM=FACTOR",
         help="multiply a tuned FMU parameter (mistuning study), repeatable",
+    )
+    p.add_argument(
+        "--mistune",
+        type=positive_factor,
+        default=None,
+        metavar="FACTOR",
+        help="tell the filter the sensor sigmas x FACTOR of the simulated ones (e.g. 0.3, 3)",
+    )
+    p.add_argument(
+        "--mistune-sensors",
+        type=parse_sensors,
+        default=("imu",),
+        metavar="imu,gnss",
+        help="whose sigmas --mistune scales: imu (noise, bias), gnss (pseudorange, "
+        "pseudorange rate, correlated error), or both (default imu)",
     )
     p.add_argument(
         "--set",
@@ -112,6 +147,14 @@ def print_summary(summary: dict) -> None:
             )
 
 
+def campaign_scales(args: argparse.Namespace) -> tuple[tuple[str, float], ...]:
+    """The --scale pairs, then those of --mistune (a parameter in both is multiplied twice)."""
+    scales = tuple(args.scale)
+    if args.mistune is not None:
+        scales += mistune_scales(args.mistune, args.mistune_sensors)
+    return scales
+
+
 def main(args: argparse.Namespace) -> int:
     """Run the campaign of the command line."""
     from harness.montecarlo.campaign import run_campaign
@@ -123,7 +166,7 @@ def main(args: argparse.Namespace) -> int:
         scenario=args.scenario,
         seed=args.seed,
         sets=tuple(args.set),
-        scales=tuple(args.scale),
+        scales=campaign_scales(args),
     )
     result = run_campaign(
         config,
