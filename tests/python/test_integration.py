@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from harness.gnss import GnssConfig, simulate_gnss
+from harness.montecarlo.mistune import SIGMAS, mistuned
 from harness.study import loose, tight
-from harness.study.aided import GNSS_SEED, AidedCase, corrupted_imu, run_case
+from harness.study.aided import GNSS_SEED, AidedCase, corrupted_imu, filter_params, run_case
 from harness.study.gnss_fixes import fix_errors, fmu_fixes
 from harness.truth import load_or_fly
 
@@ -24,11 +25,46 @@ def route():
     return load_or_fly()
 
 
+#: Lower bounds of a single run's time-mean NEES per 3-dof block (3 expected): a third of it
+#: for velocity and attitude (sigmas 1.7 times too large), a tenth for position, whose error
+#: in one run is one draw of the slow ionosphere (eight matched Monte Carlo runs of the short
+#: route range 0.6-5.8). Together with the 98 % inside 3 sigma (upper side) the check is
+#: two-sided: a filter that inflates its sigmas fails it (see the IMU-x3 test below).
+NEES_FLOOR = {"pos": 0.3, "vel": 1.0, "att": 1.0}
+
+
 def _containment(r) -> np.ndarray:
     e = r.errors
     err = np.column_stack([e.pos_ned, e.vel_ned, e.att])
     sd = np.column_stack([r.run[f"nav_sd_{a}"] for a in AXES])
     return np.mean(np.abs(err) <= 3 * sd, axis=0)
+
+
+def _nees_means(r) -> dict[str, float]:
+    e = r.errors
+    err = np.column_stack([e.pos_ned, e.vel_ned, e.att])
+    sd = np.column_stack([r.run[f"nav_sd_{a}"] for a in AXES])
+    return {
+        k: float(v)
+        for k, v in zip(NEES_FLOOR, np.mean((err / sd) ** 2, 0).reshape(3, 3).sum(1), strict=True)
+    }
+
+
+def _consistency_failures(r) -> list[str]:
+    """Why a run is not consistent with its covariance: fewer than 98 % of the samples of an
+    axis inside 3 sigma (overconfident), or a block's NEES under its floor (underconfident)."""
+    inside = _containment(r)
+    out = [
+        f"{a}: {100 * x:.1f} % inside 3 sigma"
+        for a, x in zip(AXES, inside, strict=True)
+        if x < 0.98
+    ]
+    out += [
+        f"{b} NEES {v:.2f} < {NEES_FLOOR[b]}"
+        for b, v in _nees_means(r).items()
+        if v < NEES_FLOOR[b]
+    ]
+    return out
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +101,15 @@ def test_lc_estimates_the_observable_sensor_biases(lc_high, route):
 
 
 def test_lc_is_consistent_with_its_covariance(lc_high):
-    assert np.all(_containment(lc_high) >= 0.98), _containment(lc_high)
+    assert _consistency_failures(lc_high) == []
+
+
+def test_the_consistency_check_fails_a_filter_told_the_imu_x3(fmu_path, route):
+    told = mistuned(filter_params(route, "high", GnssConfig()), 3.0, ("imu",))
+    extra = {name: told[name] for name in SIGMAS["imu"]}
+    r = run_case(fmu_path, route, AidedCase("high", "LC"), extra=extra)
+    assert np.all(_containment(r) >= 0.98), "the one-sided check cannot tell"
+    assert any(f.startswith("att NEES") for f in _consistency_failures(r)), _nees_means(r)
 
 
 def test_open_loop_degrades_where_closed_loop_does_not(fmu_path, route):
@@ -112,7 +156,7 @@ def test_tc_is_no_worse_than_lc_with_full_visibility(fmu_path, route):
         for mode in rms:
             r = run_case(fmu_path, route, AidedCase("high", mode, cfg), gnss_sim=sim)
             rms[mode].append(r.figures["rmse_horizontal"][0])
-            assert np.all(_containment(r) >= 0.98), (mode, seed, _containment(r))
+            assert _consistency_failures(r) == [], (mode, seed)
     assert np.sqrt(np.mean(np.square(rms["TC"]))) <= np.sqrt(np.mean(np.square(rms["LC"])))
 
 
@@ -131,7 +175,7 @@ def test_degraded_coverage_tc_keeps_navigating(degraded):
     assert np.all(tc.run["sats_used"][(tc.errors.t > 260) & (tc.errors.t < 370)][1:] <= 3)
     for r in (lc, tc):
         assert all(np.all(np.isfinite(v)) for v in r.run.outputs.values())
-        assert np.all(_containment(r) >= 0.98), _containment(r)
+        assert _consistency_failures(r) == []
 
 
 def test_with_unbiased_pseudoranges_tc_with_three_satellites_beats_coasting(fmu_path, route):
