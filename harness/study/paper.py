@@ -11,6 +11,7 @@ from harness.report.reference import reference_figures
 from harness.study import gnss_only, loose, tight
 from harness.study.ins_errors_section import ins_error_section
 from harness.study.ins_free import error_free_figures, error_free_run
+from harness.study.mistuned_section import mistuned_section
 from harness.truth import FlightSettings, load_or_fly
 
 #: Figures shown in the console table and on the page.
@@ -76,6 +77,9 @@ def run_study(
     results.extend(tc_runs)
     sections.extend(tc_sections)
 
+    mis = mistuned_section(fmu, out, progress=progress)
+    sections.extend(mis.sections)
+
     rows = [row for r in results for row in r.rows()] + gnss_rows
     table = [[r.name] + [r.figures[k][0] for k in KEY_FIGURES] for r in results]
     header = ["run"] + [f"{k} ({results[0].figures[k][1]})" for k in KEY_FIGURES]
@@ -87,13 +91,14 @@ def run_study(
         "wall_s": time.perf_counter() - t0,
         "truth_wall_s": t_truth,
         **ins.meta,
+        **mis.meta,
     }
     write_summary(out / "summary.json", rows, meta)
     write_page(out / "index.html", "GpsIns: the paper study", sections)
     return {
         "header": header,
         "table": table,
-        "tables": ins.tables,
+        "tables": ins.tables + mis.tables,
         "out": str(out),
         "wall_s": meta["wall_s"],
     }
