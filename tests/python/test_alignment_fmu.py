@@ -64,8 +64,11 @@ def test_alignment_errors_are_within_the_bias_bounds(fmu_path, lat_deg):
     yaw_bound = 2 * math.degrees(bg / (OMEGA_IE * math.cos(math.radians(lat_deg))))
     assert abs(err[0]) < tilt_bound and abs(err[1]) < tilt_bound, err
     assert abs(err[2]) < yaw_bound + 0.05, (err, yaw_bound)
-    # The filter's attitude uncertainty after alignment follows the same theory.
+    # The filter's attitude uncertainty after alignment follows the same theory: not inflated
+    # past it, and not so small that the heading error falls outside 3 sigma (two-sided).
     assert r["nav_sd_yaw"][k] < 3 * yaw_bound + 0.5
+    sd = np.array([r["nav_sd_roll"][k], r["nav_sd_pitch"][k], r["nav_sd_yaw"][k]])
+    assert np.all(np.abs(err) <= 3 * sd), (err, sd)
 
 
 def test_a_moving_vehicle_restarts_the_alignment_with_a_fault_status(fmu_path):
