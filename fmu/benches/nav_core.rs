@@ -338,7 +338,12 @@ fn navigator(c: &mut Criterion) {
         {
             g.bench_function(what, |b| b.iter_custom(|iters| run(&track, pick, iters)));
         }
-        let nav = track.start.clone();
+        // Mid-interval (0.55 s into mode 0's, 0.05 s into the aided modes'): the output sigmas
+        // are extrapolated over the pending covariance interval.
+        let mut nav = track.start.clone();
+        for _ in 0..55 {
+            nav.step(&scene::imu(), &Aiding::default());
+        }
         g.bench_function("solution", |b| b.iter(|| black_box(&nav).solution()));
         g.finish();
     }

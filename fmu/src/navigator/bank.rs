@@ -3,12 +3,13 @@
 
 use super::config::{Mode, NavConfig, SensorModel};
 use super::filter::{Filter, InsError, COVARIANCE_INTERVAL, FREE_INERTIAL_COVARIANCE_INTERVAL};
+use super::sigma_now::Sigmas;
 use crate::filter::gauss_markov;
 use crate::filter::layout::{
     ATT, BA, BG, CLOCK_BIAS, CLOCK_DRIFT, GPS_BIAS, LOOSE_N, POS, PR_BIAS, PR_CHANNELS, TIGHT_N, VEL,
 };
 use crate::ins::{NavState, StepKinematics};
-use nalgebra::{Matrix3, SVector};
+use nalgebra::SVector;
 
 /// Initial variances of the 15 INS error states.
 fn core_p0<const N: usize>(s: &SensorModel, p0: &mut SVector<f64, N>) {
@@ -116,7 +117,7 @@ impl Bank {
     }
 
     /// Position, velocity 1-sigma and attitude covariance.
-    pub fn sd(&self) -> (nalgebra::Vector3<f64>, nalgebra::Vector3<f64>, Matrix3<f64>) {
+    pub fn sd(&self) -> Sigmas {
         match self {
             Bank::Loose(f) => f.sd(),
             Bank::Tight(f) => f.sd(),

@@ -2,12 +2,13 @@
 //! covariance interval: the navigator's view of the Kalman core.
 
 use super::config::SensorModel;
-use crate::filter::layout::{ATT, BA, BG, CORE, POS, VEL};
+use super::sigma_now::{sigmas_of, SigmaPolynomial, Sigmas};
+use crate::filter::layout::{BA, BG, CORE, POS};
 use crate::filter::{gauss_markov, ins_process_noise, propagate_state};
 use crate::filter::{Ekf, ErrorDynamics, Interval, Linearization, NoiseModel, UpdateOutcome};
 use crate::ins::{NavState, StepKinematics};
 use crate::measure::{Measurement, NavContext, ObsList};
-use nalgebra::{Matrix3, SVector};
+use nalgebra::SVector;
 
 /// Position/velocity/attitude error (9), accelerometer and gyro bias errors.
 pub type InsError = (SVector<f64, 9>, nalgebra::Vector3<f64>, nalgebra::Vector3<f64>);
@@ -23,8 +24,9 @@ pub const FREE_INERTIAL_COVARIANCE_INTERVAL: f64 = 1.0;
 ///
 /// The state estimate and covariance refer to the start of the pending interval; every
 /// operation that reads or changes them goes through a method that first propagates them
-/// to now ([`Filter::flush`]), except [`Filter::state_now`], which extrapolates without changing
-/// anything (for the outputs).
+/// to now ([`Filter::flush`]), except [`Filter::state_now`] and [`Filter::sd`], which
+/// extrapolate without changing anything (for the outputs). So P does not change while an
+/// interval is pending, and the output sigmas' polynomial is set when an interval starts.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Filter<const N: usize> {
     pub(super) ekf: Ekf<N>,
@@ -34,6 +36,8 @@ pub struct Filter<const N: usize> {
     bg_rate: f64,
     interval: Interval,
     max_interval: f64,
+    /// The output sigmas over the pending interval (see [`SigmaPolynomial`]).
+    sigmas: SigmaPolynomial,
 }
 
 /// Tallies of one batch of scalar updates.
@@ -72,6 +76,7 @@ impl<const N: usize> Filter<N> {
             bg_rate: gauss_markov(s.gyro_bias_sd, s.gyro_bias_tau).0,
             interval: Interval::default(),
             max_interval,
+            sigmas: SigmaPolynomial::default(),
         }
     }
 
@@ -131,7 +136,13 @@ impl<const N: usize> Filter<N> {
     /// Predict over one IMU step linearized at `state` with the step's kinematics: the step
     /// joins the pending interval, which is propagated once it is long enough.
     pub fn predict(&mut self, state: &NavState, k: &StepKinematics) {
-        self.interval.add(&Linearization::at(state, k), k.dt);
+        let point = Linearization::at(state, k);
+        if self.interval.is_empty() {
+            let mut f = self.dynamics;
+            f.set_ins(&point, self.ba_rate, self.bg_rate);
+            self.sigmas = SigmaPolynomial::new(&self.ekf.p, &f, &self.q);
+        }
+        self.interval.add(&point, k.dt);
         if self.interval.duration() >= self.max_interval - 1e-9 {
             self.flush();
         }
@@ -175,11 +186,14 @@ impl<const N: usize> Filter<N> {
         Some(e)
     }
 
-    /// 1-sigma of position, velocity, and the attitude covariance block (phi, NED).
-    pub fn sd(&self) -> (nalgebra::Vector3<f64>, nalgebra::Vector3<f64>, Matrix3<f64>) {
-        let e = &self.ekf;
-        let v3 = |i: usize| nalgebra::Vector3::new(e.sd(i), e.sd(i + 1), e.sd(i + 2));
-        (v3(POS), v3(VEL), e.p.fixed_view::<3, 3>(ATT, ATT).into_owned())
+    /// 1-sigma of position, velocity, and the attitude covariance block (phi, NED), now: the
+    /// covariance extrapolated over the pending interval like the state, without changing it.
+    pub fn sd(&self) -> Sigmas {
+        if self.interval.is_empty() {
+            sigmas_of(&self.ekf.p)
+        } else {
+            self.sigmas.at(self.interval.duration())
+        }
     }
 
     /// True when the filter is finite and its position uncertainty is not absurd.

@@ -19,6 +19,7 @@ mod gate_watch;
 mod inputs;
 mod mechanize;
 mod phase;
+mod sigma_now;
 mod solution;
 
 pub use config::{Alignment, ConfigError, ImuInput, InitialState, Mode, NavConfig, SensorModel};
