@@ -8,14 +8,19 @@ use super::aiding::{
 use super::bank::Bank;
 use super::config::Mode;
 use super::engine::{Navigator, StepReport};
+use super::gate_watch::{ComponentSet, EPOCHS_BEFORE_RECOVERY};
 use super::inputs::{Aiding, PvtFix};
 use crate::earth::{geodetic_to_ecef, ned_to_ecef_matrix};
 use crate::gnss::{check_epoch, solve, Fix, RangeErrorModel, RawEpoch};
 use nalgebra::Vector3;
 
-/// Logged when the gate watch widens the covariance.
-const RECOVERY_EVENT: &str =
-    "every GNSS measurement refused by the gate for several epochs: covariance widened, epoch fused";
+/// Logged when the gate watch widens the covariance of the components `locked`.
+fn recovery_event(locked: &ComponentSet) -> String {
+    format!(
+        "{} refused by the gate for {EPOCHS_BEFORE_RECOVERY} epochs: covariance widened, fused",
+        locked.names()
+    )
+}
 
 impl Navigator {
     /// Fuse the aiding valid at the start of the step.
@@ -57,19 +62,19 @@ impl Navigator {
         let start = if self.ins.state.pos.alt.abs() < 1.0e6 { self.antenna_ecef() } else { Vector3::zeros() };
         let fix = solve(&clean, start, self.config.elevation_mask, &self.range_model());
         self.gnss.record(fix.as_ref().ok());
-        let recovered = match self.config.mode {
-            Mode::FreeInertial => false,
+        let locked = match self.config.mode {
+            Mode::FreeInertial => ComponentSet::default(),
             Mode::Uncoupled | Mode::Loose => match fix {
                 Ok(f) => {
                     let (fix, model) = raw_fix(&f, self.config.sensors.pr_bias_tau);
                     self.loose_update(&fix, &model)
                 }
-                Err(_) => false,
+                Err(_) => ComponentSet::default(),
             },
             Mode::Tight => self.tight_update(&clean, fix.ok()),
         };
-        if recovered {
-            report.events.push(RECOVERY_EVENT.into());
+        if !locked.is_empty() {
+            report.events.push(recovery_event(&locked));
         }
     }
 
@@ -84,17 +89,18 @@ impl Navigator {
         }
         if loose {
             let (fix, model) = external_fix(pvt, &self.config.sensors);
-            if self.loose_update(&fix, &model) {
-                report.events.push(RECOVERY_EVENT.into());
+            let locked = self.loose_update(&fix, &model);
+            if !locked.is_empty() {
+                report.events.push(recovery_event(&locked));
             }
         }
     }
 
-    /// Fuse a loose-coupling fix with its bias model; true when the gate watch fired.
-    fn loose_update(&mut self, fix: &LooseFix, model: &BiasModel) -> bool {
+    /// Fuse a loose-coupling fix with its bias model; the components the gate watch widened.
+    fn loose_update(&mut self, fix: &LooseFix, model: &BiasModel) -> ComponentSet {
         let ctx = self.context();
         let gate = self.config.gate_sigma;
-        let (fused, recovered) = match &mut self.bank {
+        let (fused, locked) = match &mut self.bank {
             Bank::Loose(f) => {
                 model.apply(f, &mut self.bias_source);
                 fuse_watched(fix, f, &ctx, gate, &mut self.gate_watch)
@@ -102,11 +108,11 @@ impl Navigator {
             Bank::Tight(_) => unreachable!("loose coupling runs on the loose bank (Bank::new)"),
         };
         self.tally(fused.all);
-        recovered
+        locked
     }
 
-    /// Fuse the raw channels of `epoch`; true when the gate watch fired.
-    fn tight_update(&mut self, epoch: &RawEpoch, fix: Option<Fix>) -> bool {
+    /// Fuse the raw channels of `epoch`; the components the gate watch widened.
+    fn tight_update(&mut self, epoch: &RawEpoch, fix: Option<Fix>) -> ComponentSet {
         let ctx = self.context();
         let gate = self.config.gate_sigma;
         let s = self.config.sensors;
@@ -120,7 +126,7 @@ impl Navigator {
         let elevations = self.channels.update(f, epoch, &r_ant, &down, &model, s.pr_bias_tau);
         if !self.clock_ready {
             if !init_clock(f, epoch, fix.as_ref(), &r_ant, &s) {
-                return false;
+                return ComponentSet::default();
             }
             self.clock_ready = true;
         }
@@ -131,10 +137,10 @@ impl Navigator {
             pr_sd: s.pr_sd,
             prr_sd: s.prr_sd,
         };
-        let (fused, recovered) = fuse_watched(&batch, f, &ctx, gate, &mut self.gate_watch);
-        self.sats_used = fused.used;
+        let (fused, locked) = fuse_watched(&batch, f, &ctx, gate, &mut self.gate_watch);
+        self.sats_used = fused.used.count_ones() as i32;
         self.tally(fused.all);
-        recovered
+        locked
     }
 
     fn zupt_update(&mut self) {

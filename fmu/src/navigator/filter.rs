@@ -163,6 +163,30 @@ impl<const N: usize> Filter<N> {
         t
     }
 
+    /// Fuse the scalars `i` of a measurement model of at most M scalars (a whitened vector
+    /// measurement: independent scalars) for which `pick[i]`; the tally of each.
+    pub fn fuse_picked<const M: usize>(
+        &mut self,
+        m: &impl Measurement<N>,
+        ctx: &NavContext,
+        gate: f64,
+        pick: [bool; M],
+    ) -> [Tally; M] {
+        let mut obs = ObsList::<N>::new();
+        m.observe(ctx, &mut obs);
+        debug_assert!(obs.len() <= M, "a model of {} scalars, {M} expected", obs.len());
+        self.flush();
+        let mut t = [Tally::default(); M];
+        for (i, o) in obs.iter().enumerate().filter(|(i, _)| pick[(*i).min(M - 1)]) {
+            let slot = &mut t[i.min(M - 1)];
+            match self.ekf.update(o, gate) {
+                UpdateOutcome::Accepted(_) => slot.accepted += 1,
+                UpdateOutcome::Gated(_) | UpdateOutcome::Invalid => slot.rejected += 1,
+            }
+        }
+        t
+    }
+
     /// The INS part of the estimated error now (position, velocity, attitude) and the two bias
     /// errors.
     pub fn ins_error(&self) -> InsError {

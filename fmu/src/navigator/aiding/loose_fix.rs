@@ -5,7 +5,8 @@ use super::{Batch, Fused};
 use crate::earth::Geodetic;
 use crate::filter::layout::{GPS_BIAS, LOOSE_N, POS, VEL};
 use crate::measure::{antenna_offset, antenna_velocity, GnssPosition, GnssVelocity, NavContext};
-use crate::navigator::filter::{Filter, Tally};
+use crate::navigator::filter::Filter;
+use crate::navigator::gate_watch::{ComponentSet, POSITION, VELOCITY};
 use nalgebra::{Matrix3, Vector3};
 
 /// Where loosely coupled fixes come from (the position-bias model differs).
@@ -53,24 +54,52 @@ pub struct LooseFix {
     pub vel_cov: Matrix3<f64>,
 }
 
-impl Batch<LOOSE_N> for LooseFix {
-    fn fuse(&self, f: &mut Filter<LOOSE_N>, ctx: &NavContext, gate: f64) -> Fused {
+impl LooseFix {
+    /// Fuse the components in `which` through `gate`.
+    fn fuse_components(
+        &self,
+        f: &mut Filter<LOOSE_N>,
+        ctx: &NavContext,
+        gate: f64,
+        which: &ComponentSet,
+    ) -> Fused {
         let p = GnssPosition { pos: self.pos, cov_ned: self.pos_cov, bias_states: Some(GPS_BIAS) };
         let v = GnssVelocity { v_ned: self.v_ned, cov_ned: self.vel_cov };
-        let tp = f.fuse(&p, ctx, gate);
-        let tv = f.fuse(&v, ctx, gate);
-        let all = Tally { accepted: tp.accepted + tv.accepted, rejected: tp.rejected + tv.rejected };
-        // The watch looks at the position: it is what an overconfident filter refuses.
-        Fused { all, watched: tp, used: 0 }
+        let tp = f.fuse_picked(&p, ctx, gate, POSITION.map(|c| which.contains(c)));
+        let tv = f.fuse_picked(&v, ctx, gate, VELOCITY.map(|c| which.contains(c)));
+        let mut out = Fused::default();
+        for i in 0..3 {
+            out.watched.add(POSITION[i], tp[i]);
+            out.watched.add(VELOCITY[i], tv[i]);
+            for t in [tp[i], tv[i]] {
+                out.all.accepted += t.accepted;
+                out.all.rejected += t.rejected;
+            }
+        }
+        out
+    }
+}
+
+impl Batch<LOOSE_N> for LooseFix {
+    fn fuse(&self, f: &mut Filter<LOOSE_N>, ctx: &NavContext, gate: f64) -> Fused {
+        self.fuse_components(f, ctx, gate, &ComponentSet::ALL)
     }
 
-    /// Widen position and velocity by the fix's own innovation and noise.
-    fn widen(&self, f: &mut Filter<LOOSE_N>, ctx: &NavContext) {
+    fn fuse_ungated(&self, f: &mut Filter<LOOSE_N>, ctx: &NavContext, which: &ComponentSet) -> Fused {
+        self.fuse_components(f, ctx, 0.0, which)
+    }
+
+    /// Widen each locked position and velocity axis by the fix's own innovation and noise.
+    fn widen(&self, f: &mut Filter<LOOSE_N>, ctx: &NavContext, which: &ComponentSet) {
         let dp = antenna_offset(ctx, &self.pos);
         let dv = antenna_velocity(ctx).1 - self.v_ned;
         for i in 0..3 {
-            f.inflate(POS + i, dp[i] * dp[i] + self.pos_cov[(i, i)]);
-            f.inflate(VEL + i, dv[i] * dv[i] + self.vel_cov[(i, i)]);
+            if which.contains(POSITION[i]) {
+                f.inflate(POS + i, dp[i] * dp[i] + self.pos_cov[(i, i)]);
+            }
+            if which.contains(VELOCITY[i]) {
+                f.inflate(VEL + i, dv[i] * dv[i] + self.vel_cov[(i, i)]);
+            }
         }
     }
 }

@@ -16,45 +16,53 @@ pub use raw_tight::{init_clock, TightEpoch};
 pub use zupt::{fuse_zupt, ZuptSchedule};
 
 use super::filter::{Filter, Tally};
-use super::gate_watch::GateWatch;
+use super::gate_watch::{ComponentSet, GateWatch, Watched};
 use crate::measure::NavContext;
 
 /// What fusing a batch did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Fused {
-    /// Every scalar of the batch.
+    /// Every scalar of the batch, each counted once by its final outcome.
     pub all: Tally,
-    /// The scalars the gate watch looks at (those an overconfident filter refuses).
-    pub watched: Tally,
-    /// Satellites with an accepted measurement (raw batches; 0 otherwise).
-    pub used: i32,
+    /// The scalars of each component the gate watch follows.
+    pub watched: Watched,
+    /// Channels (bit k: channel k) with an accepted measurement (raw batches; 0 otherwise).
+    pub used: u32,
 }
 
 /// A batch of measurements of one epoch of one source.
 pub trait Batch<const N: usize> {
     /// Fuse every measurement of the batch through `gate` (sigmas, 0 = off).
     fn fuse(&self, f: &mut Filter<N>, ctx: &NavContext, gate: f64) -> Fused;
-    /// Widen the covariance by what the batch's measurements say: called when the gate has
-    /// refused them for so long that the filter must be the one that is wrong.
-    fn widen(&self, f: &mut Filter<N>, ctx: &NavContext);
+    /// Fuse, without the gate, only the measurements of the components in `which`.
+    fn fuse_ungated(&self, f: &mut Filter<N>, ctx: &NavContext, which: &ComponentSet) -> Fused;
+    /// Widen the covariance by what the batch's measurements of the components in `which`
+    /// say: called when the gate has refused them for so long that the filter must be the one
+    /// that is wrong.
+    fn widen(&self, f: &mut Filter<N>, ctx: &NavContext, which: &ComponentSet);
 }
 
-/// Fuse `batch` through `gate`, reporting to `watch`; true in the second element when the
-/// watch fired, the covariance was widened and the batch fused again without the gate.
+/// Fuse `batch` through `gate`, reporting to `watch`. The components the watch locks out
+/// (every scalar refused for several epochs) are widened by what the batch says and fused
+/// again without the gate; they are returned (empty when the watch did not fire). The
+/// components accepted meanwhile are left alone.
 pub fn fuse_watched<const N: usize>(
     batch: &impl Batch<N>,
     f: &mut Filter<N>,
     ctx: &NavContext,
     gate: f64,
     watch: &mut GateWatch,
-) -> (Fused, bool) {
+) -> (Fused, ComponentSet) {
     let mut out = batch.fuse(f, ctx, gate);
-    let recovered = watch.observe(&out.watched);
-    if recovered {
-        batch.widen(f, ctx);
-        let again = batch.fuse(f, ctx, 0.0);
+    let locked = watch.observe(&out.watched);
+    if !locked.is_empty() {
+        batch.widen(f, ctx, &locked);
+        let again = batch.fuse_ungated(f, ctx, &locked);
+        // A locked component had every scalar refused this epoch: those fused now move from
+        // the refused count to the accepted one.
         out.all.accepted += again.all.accepted;
-        out.used = again.used;
+        out.all.rejected -= again.all.accepted;
+        out.used |= again.used;
     }
-    (out, recovered)
+    (out, locked)
 }

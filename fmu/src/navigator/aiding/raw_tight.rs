@@ -7,6 +7,7 @@ use crate::gnss::{line_of_sight, Fix, RawEpoch, MAX_CHANNELS};
 use crate::measure::{Measurement, NavContext, ObsList, Pseudorange, PseudorangeRate};
 use crate::navigator::config::SensorModel;
 use crate::navigator::filter::Filter;
+use crate::navigator::gate_watch::{Component, ComponentSet};
 use nalgebra::Vector3;
 
 /// One epoch of raw channels with their elevations.
@@ -55,37 +56,66 @@ impl TightEpoch<'_> {
     }
 }
 
-impl Batch<TIGHT_N> for TightEpoch<'_> {
-    fn fuse(&self, f: &mut Filter<TIGHT_N>, ctx: &NavContext, gate: f64) -> Fused {
+impl TightEpoch<'_> {
+    /// Fuse the components in `which` of every channel above the mask through `gate`.
+    fn fuse_components(
+        &self,
+        f: &mut Filter<TIGHT_N>,
+        ctx: &NavContext,
+        gate: f64,
+        which: &ComponentSet,
+    ) -> Fused {
         let mut out = Fused::default();
         for (k, ch) in self.epoch.channels.iter().enumerate() {
             let Some(sat) = ch else { continue };
             if self.elevations[k].is_nan() || self.elevations[k] < self.mask {
                 continue;
             }
-            let a = f.fuse(&Pseudorange { sat: *sat, channel: k, sd: self.pr_sd }, ctx, gate);
-            let b = f.fuse(&PseudorangeRate { sat: *sat, sd: self.prr_sd }, ctx, gate);
-            if a.accepted + b.accepted > 0 {
-                out.used += 1;
+            let mut accepted = 0;
+            if which.contains(Component::Pseudorange) {
+                let t = f.fuse(&Pseudorange { sat: *sat, channel: k, sd: self.pr_sd }, ctx, gate);
+                out.watched.add(Component::Pseudorange, t);
+                accepted += t.accepted;
             }
-            out.all.accepted += a.accepted + b.accepted;
-            out.all.rejected += a.rejected + b.rejected;
-            out.watched.accepted += a.accepted;
-            out.watched.rejected += a.rejected;
+            if which.contains(Component::PseudorangeRate) {
+                let t = f.fuse(&PseudorangeRate { sat: *sat, sd: self.prr_sd }, ctx, gate);
+                out.watched.add(Component::PseudorangeRate, t);
+                accepted += t.accepted;
+            }
+            if accepted > 0 {
+                out.used |= 1 << k;
+            }
+        }
+        for c in [Component::Pseudorange, Component::PseudorangeRate] {
+            out.all.accepted += out.watched.get(c).accepted;
+            out.all.rejected += out.watched.get(c).rejected;
         }
         out
     }
+}
 
-    /// Widen position, velocity and clock by the spread and the common part of the
-    /// innovations (a receiver clock jump moves every pseudorange alike).
-    fn widen(&self, f: &mut Filter<TIGHT_N>, ctx: &NavContext) {
-        let (common, spread) = self.innovation_stats(f, ctx, false);
-        let (common_rate, spread_rate) = self.innovation_stats(f, ctx, true);
-        f.inflate(CLOCK_BIAS, common * common + spread * spread);
-        f.inflate(CLOCK_DRIFT, common_rate * common_rate + spread_rate * spread_rate);
-        for i in 0..3 {
-            f.inflate(POS + i, spread * spread);
-            f.inflate(VEL + i, spread_rate * spread_rate);
+impl Batch<TIGHT_N> for TightEpoch<'_> {
+    fn fuse(&self, f: &mut Filter<TIGHT_N>, ctx: &NavContext, gate: f64) -> Fused {
+        self.fuse_components(f, ctx, gate, &ComponentSet::ALL)
+    }
+
+    fn fuse_ungated(&self, f: &mut Filter<TIGHT_N>, ctx: &NavContext, which: &ComponentSet) -> Fused {
+        self.fuse_components(f, ctx, 0.0, which)
+    }
+
+    /// Widen by the spread and the common part of the innovations of each locked component:
+    /// pseudoranges widen the clock bias and the position (a receiver clock jump moves every
+    /// pseudorange alike), pseudorange rates the clock drift and the velocity.
+    fn widen(&self, f: &mut Filter<TIGHT_N>, ctx: &NavContext, which: &ComponentSet) {
+        if which.contains(Component::Pseudorange) {
+            let (common, spread) = self.innovation_stats(f, ctx, false);
+            f.inflate(CLOCK_BIAS, common * common + spread * spread);
+            (0..3).for_each(|i| f.inflate(POS + i, spread * spread));
+        }
+        if which.contains(Component::PseudorangeRate) {
+            let (common, spread) = self.innovation_stats(f, ctx, true);
+            f.inflate(CLOCK_DRIFT, common * common + spread * spread);
+            (0..3).for_each(|i| f.inflate(VEL + i, spread * spread));
         }
     }
 }

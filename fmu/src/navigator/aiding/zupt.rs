@@ -57,5 +57,5 @@ pub fn fuse_zupt<const N: usize>(
     let r = f.fuse(&ZeroRate { sd: rate_sd }, ctx, gate);
     t.accepted += r.accepted;
     t.rejected += r.rejected;
-    Fused { all: t, watched: t, used: 0 }
+    Fused { all: t, ..Fused::default() }
 }

@@ -1,0 +1,116 @@
+//! The gate watch recovers a filter that is wrong, whatever components the gate refuses: a
+//! receiver clock jump (tight), an overconfident start (loose), and the partial lock-out of
+//! issue 16 (north/east position and east velocity refused while the down ones are accepted).
+//! Each fails when the recovery is disabled (`GateWatch::observe` returning no component) and
+//! the partial one fails with the old per-epoch watch (every watched scalar refused).
+
+#![allow(missing_docs)]
+
+#[path = "../benches/scene/mod.rs"]
+mod scene;
+
+use gpsins::earth::{Geodetic, Radii};
+use gpsins::navigator::{Aiding, Mode, NavConfig, Navigator, PvtFix, Solution};
+use nalgebra::Vector3;
+use scene::{DT, STEPS_PER_EPOCH};
+
+/// NED position error (m) of `s` against the truth at `t`.
+fn pos_error(s: &Solution, t: f64) -> Vector3<f64> {
+    let truth = scene::truth(t).pos;
+    let r = Radii::at(truth.lat);
+    Vector3::new(
+        (s.lat - truth.lat) * (r.meridian + truth.alt),
+        (s.lon - truth.lon) * (r.transverse + truth.alt) * truth.lat.cos(),
+        truth.alt - s.alt,
+    )
+}
+
+/// `pos` displaced by `d` (NED, m).
+fn displaced(pos: &Geodetic, d: Vector3<f64>) -> Geodetic {
+    let r = Radii::at(pos.lat);
+    Geodetic::new(
+        pos.lat + d.x / (r.meridian + pos.alt),
+        pos.lon + d.y / ((r.transverse + pos.alt) * pos.lat.cos()),
+        pos.alt - d.z,
+    )
+}
+
+/// Fly `seconds` of the scene with `aiding(epoch)` at each 1 Hz epoch; the solution and the
+/// events after each epoch's second.
+fn fly(c: NavConfig, seconds: usize, aiding: impl Fn(usize) -> Aiding) -> Vec<(Solution, Vec<String>)> {
+    let mut nav = Navigator::new(c).expect("valid configuration");
+    let (imu, none) = (scene::imu(), Aiding::default());
+    let mut out = Vec::new();
+    for k in 0..seconds {
+        let mut events = nav.step(&imu, &aiding(k)).events;
+        for _ in 1..STEPS_PER_EPOCH {
+            events.extend(nav.step(&imu, &none).events);
+        }
+        out.push((nav.solution(), events));
+    }
+    out
+}
+
+fn pvt(k: usize) -> Aiding {
+    let s = scene::truth(k as f64);
+    Aiding { pvt: Some(PvtFix { pos: s.pos, v_ned: s.v_ned, sd: [0.0; 3] }), ..Default::default() }
+}
+
+/// Seconds of flight before a solution's time.
+fn time_of(k: usize) -> f64 {
+    ((k + 1) * STEPS_PER_EPOCH) as f64 * DT
+}
+
+#[test]
+fn tight_recovers_from_a_receiver_clock_jump() {
+    const JUMP: f64 = 3000.0; // m (10 us)
+    let run = fly(scene::config(Mode::Tight), 60, |k| {
+        let mut e = scene::epoch(k as f64, 8);
+        if k >= 20 {
+            e.channels.iter_mut().flatten().for_each(|s| s.pr += JUMP);
+        }
+        Aiding { raw: Some(e), ..Default::default() }
+    });
+    let fired: Vec<usize> =
+        (0..run.len()).filter(|k| run[*k].1.iter().any(|e| e.contains("Pseudorange"))).collect();
+    assert_eq!(fired.first(), Some(&24), "locked out after 5 refused epochs: {fired:?}");
+    assert!(!run[24].1.iter().any(|e| e.contains("PseudorangeRate")), "the rates were accepted");
+    let (last, _) = &run[59];
+    let clock = scene::clock(time_of(59)).0 + JUMP;
+    assert!((last.clock[0] - clock).abs() < 2.0, "clock {} m, truth {clock} m", last.clock[0]);
+    assert!(pos_error(last, time_of(59)).norm() < 2.0, "{:?}", pos_error(last, time_of(59)));
+    // Every scalar accepted again at the end: 8 satellites, pseudorange and rate.
+    assert_eq!(last.meas_accepted - run[58].0.meas_accepted, 16);
+    assert_eq!(last.meas_rejected, run[58].0.meas_rejected);
+}
+
+#[test]
+fn loose_recovers_from_an_overconfident_start() {
+    let mut c = scene::config(Mode::Loose);
+    c.init.pos = displaced(&c.init.pos, Vector3::new(40.0, -40.0, 40.0));
+    c.sensors.init_pos_sd = 0.5;
+    let run = fly(c, 30, pvt);
+    assert!(run[3].1.is_empty() && pos_error(&run[3].0, time_of(3)).norm() > 60.0, "refused at first");
+    assert!(run[4].1.iter().any(|e| e.contains("PosN, PosE, PosD")), "{:?}", run[4].1);
+    let e = pos_error(&run[29].0, time_of(29));
+    assert!(e.norm() < 3.0, "position error after 30 s {e:?}");
+}
+
+#[test]
+fn loose_recovers_from_a_partial_lock_out() {
+    // North/east position 40 m off and east velocity 2 m/s off, the filter sure of both;
+    // the down position and the north and down velocities are right and keep being accepted.
+    let mut c = scene::config(Mode::Loose);
+    c.init.pos = displaced(&c.init.pos, Vector3::new(40.0, 40.0, 0.0));
+    c.init.v_ned += Vector3::new(0.0, 2.0, 0.0);
+    (c.sensors.init_pos_sd, c.sensors.init_vel_sd) = (0.5, 0.02);
+    let run = fly(c, 30, pvt);
+    let first = run.iter().position(|(_, ev)| !ev.is_empty()).expect("the watch fires");
+    assert_eq!(first, 4, "after 5 epochs");
+    assert!(run[first].1[0].starts_with("PosN, PosE, VelE refused"), "{:?}", run[first].1);
+    let last = &run[29].0;
+    let e = pos_error(last, time_of(29));
+    assert!(e.xy().norm() < 3.0, "horizontal error after 30 s {e:?}");
+    let dv = last.v_ned - scene::truth(time_of(29)).v_ned;
+    assert!(dv.norm() < 0.3, "velocity error after 30 s {dv:?}");
+}
