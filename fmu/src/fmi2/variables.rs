@@ -2,6 +2,8 @@
 //! the single source of truth: modelDescription.xml and the GUID are generated from it, and the
 //! value reference of a variable is its index in [`VARIABLES`].
 
+use crate::navigator::{MEAS_ACCEPTED, MEAS_REJECTED};
+
 /// FMI base type of a variable.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum VarType {
@@ -408,8 +410,8 @@ const BASE: &[Variable] = &[
     Variable::output_plain("gnss_vdop", "vertical dilution of precision"),
     Variable::output_int("gnss_sats", "satellites in the GNSS-only fix"),
     Variable::output_int("sats_used", "satellites fused in the last tightly coupled update"),
-    Variable::output_int("meas_accepted", "cumulative scalar measurements fused"),
-    Variable::output_int("meas_rejected", "cumulative scalar measurements refused by the gate or as invalid"),
+    Variable::output_int("meas_accepted", MEAS_ACCEPTED),
+    Variable::output_int("meas_rejected", MEAS_REJECTED),
     Variable::output_int("imu_refused", "cumulative IMU samples refused as non-finite or impossible"),
 ];
 

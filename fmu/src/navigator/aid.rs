@@ -4,10 +4,12 @@
 
 use super::aiding::{
     external_fix, fuse_watched, fuse_zupt, init_clock, raw_fix, BiasModel, LooseFix, TightEpoch,
+    LOOSE_FIX_SCALARS, SCALARS_PER_CHANNEL,
 };
 use super::bank::Bank;
 use super::config::Mode;
 use super::engine::{Navigator, StepReport};
+use super::filter::Tally;
 use super::gate_watch::{ComponentSet, EPOCHS_BEFORE_RECOVERY};
 use super::inputs::{Aiding, PvtFix};
 use crate::earth::{geodetic_to_ecef, ned_to_ecef_matrix};
@@ -52,13 +54,12 @@ impl Navigator {
 
     fn gnss_epoch(&mut self, raw: &RawEpoch, report: &mut StepReport) {
         let (clean, why) = check_epoch(raw);
-        let tight = self.config.mode == Mode::Tight;
-        for w in why {
-            report.refused.push(w);
-            if tight {
-                self.meas_rejected = self.meas_rejected.saturating_add(2);
-            }
+        if self.config.mode == Mode::Tight {
+            // A refused channel's pseudorange and rate are scalars this mode fuses (in the other
+            // modes the measurement is the least-squares fix, which does without the channel).
+            self.tally(Tally { accepted: 0, rejected: SCALARS_PER_CHANNEL * why.len() as i32 });
         }
+        report.refused.extend(why);
         let start = if self.ins.state.pos.alt.abs() < 1.0e6 { self.antenna_ecef() } else { Vector3::zeros() };
         let fix = solve(&clean, start, self.config.elevation_mask, &self.range_model());
         self.gnss.record(fix.as_ref().ok());
@@ -83,7 +84,7 @@ impl Navigator {
         if let Some(why) = pvt.problem() {
             report.refused.push(why);
             if loose {
-                self.meas_rejected = self.meas_rejected.saturating_add(6);
+                self.tally(Tally { accepted: 0, rejected: LOOSE_FIX_SCALARS });
             }
             return;
         }

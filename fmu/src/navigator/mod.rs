@@ -26,4 +26,4 @@ pub use config::{Alignment, ConfigError, ImuInput, InitialState, Mode, NavConfig
 pub use engine::{Navigator, StepReport};
 pub use inputs::{Aiding, PvtFix};
 pub use mechanize::{MAX_ANGULAR_RATE, MAX_SPECIFIC_FORCE};
-pub use solution::{GnssOutput, Solution, Status, COAST_AFTER};
+pub use solution::{GnssOutput, Solution, Status, COAST_AFTER, MEAS_ACCEPTED, MEAS_REJECTED};

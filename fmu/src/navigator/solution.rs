@@ -13,6 +13,18 @@ use nalgebra::{Matrix3, Vector3};
 /// Aiding older than this makes the status "coasting" (s).
 pub const COAST_AFTER: f64 = 2.0;
 
+/// What `meas_accepted` counts, in every mode.
+pub const MEAS_ACCEPTED: &str = "cumulative scalar measurements fused by the filter: each component of a \
+    loose fix (3 position + 3 velocity; modes 1-2, the FMU's own fix or the external PVT), each \
+    pseudorange and pseudorange rate above the elevation mask (mode 3), each ZUPT/ZARU component \
+    (3 + 3; modes 1-3); mode 0 fuses nothing. A scalar refused by the gate and fused after the \
+    gate watch widened the covariance counts here, once";
+/// What `meas_rejected` counts, in every mode.
+pub const MEAS_REJECTED: &str = "cumulative scalar measurements of those meas_accepted counts that were \
+    not fused: refused by the innovation gate, numerically invalid, or carried by an input refused \
+    before the filter (a bad raw channel in mode 3: its 2; a bad external PVT in modes 1-2: its 6); \
+    accepted + rejected = scalars offered";
+
 /// The `nav_status` values.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Status {
@@ -94,9 +106,9 @@ pub struct Solution {
     pub status: Status,
     /// Satellites fused in the last tightly coupled update.
     pub sats_used: i32,
-    /// Cumulative scalar measurements fused.
+    /// Cumulative scalar measurements fused (see [`MEAS_ACCEPTED`]).
     pub meas_accepted: i32,
-    /// Cumulative scalar measurements refused (gate or invalid).
+    /// Cumulative scalar measurements refused (see [`MEAS_REJECTED`]).
     pub meas_rejected: i32,
     /// Cumulative IMU samples refused as non-finite or impossible.
     pub imu_refused: i32,

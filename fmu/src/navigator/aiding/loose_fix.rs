@@ -9,6 +9,9 @@ use crate::navigator::filter::Filter;
 use crate::navigator::gate_watch::{ComponentSet, POSITION, VELOCITY};
 use nalgebra::{Matrix3, Vector3};
 
+/// Scalars of one fix: position and velocity, north, east, down.
+pub const LOOSE_FIX_SCALARS: i32 = 6;
+
 /// Where loosely coupled fixes come from (the position-bias model differs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Source {

@@ -10,9 +10,9 @@ mod raw_tight;
 mod zupt;
 
 pub use external_pvt::external_fix;
-pub use loose_fix::{BiasModel, LooseFix, Source};
+pub use loose_fix::{BiasModel, LooseFix, Source, LOOSE_FIX_SCALARS};
 pub use raw_loose::raw_fix;
-pub use raw_tight::{init_clock, TightEpoch};
+pub use raw_tight::{init_clock, TightEpoch, SCALARS_PER_CHANNEL};
 pub use zupt::{fuse_zupt, ZuptSchedule};
 
 use super::filter::{Filter, Tally};

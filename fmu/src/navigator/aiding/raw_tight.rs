@@ -10,6 +10,9 @@ use crate::navigator::filter::Filter;
 use crate::navigator::gate_watch::{Component, ComponentSet};
 use nalgebra::Vector3;
 
+/// Scalars of one channel: its pseudorange and pseudorange rate.
+pub const SCALARS_PER_CHANNEL: i32 = 2;
+
 /// One epoch of raw channels with their elevations.
 #[derive(Clone, Copy, Debug)]
 pub struct TightEpoch<'a> {
