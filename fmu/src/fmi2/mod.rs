@@ -13,6 +13,7 @@ pub mod variables;
 
 pub use guid::GUID;
 pub use instance::{FmiState, Instance};
+pub use state_blob::FORMAT_VERSION;
 pub use variables::{Causality, Initial, VarType, Variability, Variable, LOG_CATEGORIES, UNITS, VARIABLES};
 
 /// The FMI model name.
