@@ -73,8 +73,8 @@ mod tests {
         assert!((el[0] - el0).abs() < 1e-3 && (el[1] - el1).abs() < 1e-3, "{el:?}");
         assert!(el[2..].iter().all(|e| e.is_nan()), "empty channels have no elevation");
         // The bias model follows the elevation: 1-sigma and driving noise of the slant path.
-        for k in 0..2 {
-            let sd = model.correlated_at(el[k]);
+        for (k, el_k) in el.iter().enumerate().take(2) {
+            let sd = model.correlated_at(*el_k);
             assert!((f.ekf.p[(PR_BIAS + k, PR_BIAS + k)] - sd * sd).abs() < 1e-12, "channel {k}");
             assert!((f.q[PR_BIAS + k] - 2.0 * sd * sd / 600.0).abs() < 1e-15);
             assert_eq!(f.dynamics.diag[PR_BIAS + k], -1.0 / 600.0);

@@ -56,10 +56,10 @@ impl SigmaPolynomial {
         let from_q = sandwich_terms(&half_q, &f_n, &g_n);
         let mut coef = [[0.0; DEGREE + 1]; ENTRIES.len()];
         for (e, c) in coef.iter_mut().enumerate() {
-            for k in 0..=DEGREE {
-                c[k] = from_p[e].get(k).copied().unwrap_or(0.0);
+            for (k, ck) in c.iter_mut().enumerate() {
+                *ck = from_p[e].get(k).copied().unwrap_or(0.0);
                 if k >= 1 {
-                    c[k] += from_q[e].get(k - 1).copied().unwrap_or(0.0);
+                    *ck += from_q[e].get(k - 1).copied().unwrap_or(0.0);
                 }
             }
             // The Q/2 added after the sandwich (diagonal entries only).
