@@ -338,8 +338,11 @@ fn navigator(c: &mut Criterion) {
         {
             g.bench_function(what, |b| b.iter_custom(|iters| run(&track, pick, iters)));
         }
-        // Mid-interval (0.55 s into mode 0's, 0.05 s into the aided modes'): the output sigmas
-        // are extrapolated over the pending covariance interval.
+        // At a covariance propagation (no interval pending: the sigmas are read from P) and
+        // mid-interval (0.55 s into mode 0's, 0.05 s into the aided modes'): the output sigmas
+        // extrapolated over the pending interval.
+        let flushed = track.start.clone();
+        g.bench_function("solution_flushed", |b| b.iter(|| black_box(&flushed).solution()));
         let mut nav = track.start.clone();
         for _ in 0..55 {
             nav.step(&scene::imu(), &Aiding::default());

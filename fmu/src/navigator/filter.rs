@@ -98,6 +98,10 @@ impl<const N: usize> Filter<N> {
     /// the INS block is zero between updates and only the tail moves, which needs no F.
     pub fn state_now(&self) -> SVector<f64, N> {
         let x = &self.ekf.x;
+        // Nothing to move (free inertial, or closed loop with no tail estimate): Phi 0 = 0.
+        if x.iter().all(|v| *v == 0.0) {
+            return *x;
+        }
         let Some(mean) = self.interval.mean() else { return *x };
         let mut f = self.dynamics;
         if x.fixed_rows::<CORE>(0).iter().any(|v| *v != 0.0) {
