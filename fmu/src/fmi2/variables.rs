@@ -5,6 +5,8 @@
 
 pub use super::groups::Group;
 
+use crate::navigator::{MEAS_ACCEPTED, MEAS_REJECTED};
+
 /// FMI base type of a variable.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum VarType {
@@ -446,8 +448,8 @@ const SECTIONS: &[(Group, &[Variable])] = &[
     Variable::output_int("sats_used", "satellites fused in the last tightly coupled update"),
     ]),
     (Group::Counters, &[
-    Variable::output_int("meas_accepted", "cumulative scalar measurements fused"),
-    Variable::output_int("meas_rejected", "cumulative scalar measurements refused by the gate or as invalid"),
+    Variable::output_int("meas_accepted", MEAS_ACCEPTED),
+    Variable::output_int("meas_rejected", MEAS_REJECTED),
     Variable::output_int("imu_refused", "cumulative IMU samples refused as non-finite or impossible"),
     ]),
 ];

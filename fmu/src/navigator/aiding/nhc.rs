@@ -26,7 +26,7 @@ impl NhcSchedule {
 /// Fuse the constraint with 1-sigma `sd` (m/s) through `gate`.
 pub fn fuse_nhc<const N: usize>(f: &mut Filter<N>, ctx: &NavContext, gate: f64, sd: f64) -> Fused {
     let t = f.fuse(&NonHolonomic { sd }, ctx, gate);
-    Fused { all: t, watched: t, used: 0 }
+    Fused { all: t, ..Fused::default() }
 }
 
 #[cfg(test)]
