@@ -42,6 +42,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         default=None,
         help="Q flags of the reference, e.g. 1,2 (default: the config's [reference] quality)",
     )
+    p.add_argument(
+        "--check-mounting",
+        action="store_true",
+        help="only test the config's imu_mount_* against the data (rest, yaw rate, heading)",
+    )
     p.add_argument("--out", default="report", help="folder for the figures and JSON")
     p.set_defaults(func=cmd_replay)
     return p
@@ -60,6 +65,11 @@ def cmd_replay(args: argparse.Namespace) -> int:
         if args.reference_quality:
             q = tuple(int(x) for x in args.reference_quality.split(","))
             cfg = replace(cfg, reference=replace(cfg.reference, quality=q))
+        if args.check_mounting:
+            from harness.replay.mounting import check_mounting
+
+            print(json.dumps(check_mounting(cfg), indent=1))
+            return 0
         replay = run_replay(cfg, args.fmu, args.outage, args.seconds, args.runner, args.outside)
     except (ConfigError, LogError, ValueError) as e:
         raise SystemExit(f"error: {e}") from e

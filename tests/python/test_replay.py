@@ -166,3 +166,15 @@ def test_walk_through_gpsins_hil_gives_the_same_outputs(fmu_path, walk_slice):
     for name, values in walk_slice.outputs.items():
         assert np.array_equal(hil.outputs[name], values), name
     assert score(hil).figures == score(walk_slice).figures
+
+
+def test_walk_mounting_claim_holds_and_its_yaw_flip_fails():
+    from harness.replay.mounting import check_mounting
+
+    claimed, flipped = check_mounting(load_config(WALK)).values()
+    assert (
+        abs(claimed["rest_f_z"] + 9.8) < 0.2
+        and np.hypot(claimed["rest_f_x"], claimed["rest_f_y"]) < 0.3
+    )
+    assert claimed["yaw_rate_correlation"] > 0.8
+    assert claimed["disagreement_deg"] < 30 and flipped["disagreement_deg"] > 150

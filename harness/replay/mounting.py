@@ -1,0 +1,84 @@
+"""Check a data set's claimed IMU mounting against its own data (`gpsins replay --check-mounting`).
+
+Three tests, each of which a wrong mounting fails:
+- at rest (the first `align_time` s) the body-frame specific force must be about (0, 0, -g);
+- the body yaw rate (gyro z in body axes) must follow the rate of the GNSS course while moving;
+- the body x axis must point along the track: the start heading that best turns the
+  gyro-propagated specific force into the GNSS acceleration (a 2-D Wahba fit over the walk)
+  must agree with the start heading that makes the propagated heading follow the GNSS course.
+  The last test is the only one that tells a mounting yaw from the same yaw + 180 deg, so it
+  is run for the claimed yaw and for the claim turned by 180 deg about the body z.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from harness.replay.config import ReplayConfig
+from harness.replay.outside import MOUNT, level, mount_matrix
+from harness.replay.sources import load_sources
+
+
+def _attitude(t, gyro, roll, pitch, rest) -> Rotation:
+    """Body-to-level attitude over the log from a level start with heading 0."""
+    w = gyro - gyro[rest].mean(axis=0)
+    att = [Rotation.from_euler("ZYX", [0.0, pitch, roll])]
+    for r in Rotation.from_rotvec(w[1:] * np.diff(t)[:, None]):
+        att.append(att[-1] * r)
+    return Rotation.concatenate(att)
+
+
+def _check(t, gyro, accel, g, align_time: float, speed_min: float) -> dict[str, float]:
+    rest = t < t[0] + align_time
+    f_rest = accel[rest].mean(axis=0)
+    roll, pitch = level(f_rest)
+    att = _attitude(t, gyro, roll, pitch, rest)
+    vel = g.vel * [1.0, 1.0, -1.0]
+    speed = np.hypot(vel[:, 0], vel[:, 1])
+    moving = speed > speed_min
+    course = np.arctan2(vel[:, 1], vel[:, 0])
+    heading = np.interp(g.time, t, np.unwrap(att.as_euler("ZYX")[:, 0]))
+    off = np.exp(1j * (course - heading))[moving]
+    from_course = np.angle(np.mean(off))
+    course_rate = np.gradient(np.unwrap(course), g.time)
+    yaw_rate = np.interp(g.time, t, gyro[:, 2])
+    # GNSS acceleration between epochs against the mean level-frame specific force there
+    f_level = att.apply(accel)
+    a = np.diff(vel, axis=0) / np.diff(g.time)[:, None]
+    k = np.searchsorted(t, g.time)
+    fm = np.array(
+        [
+            f_level[i:j].mean(axis=0) if j > i else [np.nan] * 3
+            for i, j in zip(k[:-1], k[1:], strict=True)
+        ]
+    )
+    ok = np.isfinite(fm[:, 0])
+    za, zf = a[ok, 0] + 1j * a[ok, 1], fm[ok, 0] + 1j * fm[ok, 1]
+    from_accel = np.angle(np.sum(za * np.conj(zf)))
+    return {
+        "rest_f_x": float(f_rest[0]),
+        "rest_f_y": float(f_rest[1]),
+        "rest_f_z": float(f_rest[2]),
+        "yaw_rate_correlation": float(np.corrcoef(course_rate[moving], yaw_rate[moving])[0, 1]),
+        "course_minus_heading_sd_deg": float(np.degrees(np.std(np.angle(off / np.mean(off))))),
+        "start_heading_from_course_deg": float(np.degrees(from_course)),
+        "start_heading_from_accel_deg": float(np.degrees(from_accel)),
+        "disagreement_deg": float(
+            np.degrees(abs(np.angle(np.exp(1j * (from_course - from_accel)))))
+        ),
+    }
+
+
+def check_mounting(cfg: ReplayConfig, speed_min: float = 0.7) -> dict[str, dict[str, float]]:
+    """The three tests for the config's `imu_mount_*` and for its yaw turned by 180 deg."""
+    src = load_sources(cfg)
+    claim = [float(cfg.parameters.get(n, 0.0)) for n in MOUNT]
+    align_time = float(cfg.parameters.get("align_time", 5.0))
+    out = {}
+    for label, yaw in (("claimed", claim[2]), ("yaw + 180", claim[2] + 180.0)):
+        c = mount_matrix(claim[0], claim[1], yaw)
+        out[f"{label} (roll {claim[0]:g}, pitch {claim[1]:g}, yaw {yaw:g})"] = _check(
+            src.imu_gpst, src.imu.gyro @ c.T, src.imu.accel @ c.T, src.gnss, align_time, speed_min
+        )
+    return out
