@@ -178,3 +178,45 @@ def test_walk_mounting_claim_holds_and_its_yaw_flip_fails():
     )
     assert claimed["yaw_rate_correlation"] > 0.8
     assert claimed["disagreement_deg"] < 30 and flipped["disagreement_deg"] > 150
+
+
+def test_score_errors_in_metres_outage_ends_and_3sigma_share():
+    from types import SimpleNamespace
+
+    from harness.logs.rtklib_pos import PosLog
+    from harness.replay.score import score
+    from harness.scoring.errors import radii
+
+    ft = T0 + 0.25 * np.arange(1, 41)  # reference epochs over 10 s, moving 1 m/s north
+    lat0, lon0 = 40.0, -105.0
+    rm, rn = radii(np.radians(lat0))
+    rm, rn = rm + 1600.0, rn + 1600.0  # at the reference's height
+    north = 1.0 * (ft - ft[0])
+    ref = PosLog(
+        path=None, time=ft, lat=lat0 + np.degrees(north / rm), lon=np.full(40, lon0),
+        height=np.full(40, 1600.0), q=np.ones(40, int), sd=np.full((40, 3), 0.01),
+        vel=np.tile([1.0, 0.0, 0.0], (40, 1)), sd_vel=np.full((40, 3), 0.05),
+    )  # fmt: skip
+    t = T0 + 0.005 * np.arange(2000)  # output rows every 5 ms, 5 ms after each epoch at worst
+    n_nav = np.interp(t, ft, north) + 0.3 * (t > ft[0])  # 0.3 m north error ...
+    e_nav = np.where((t >= T0 + 4) & (t < T0 + 6), 2.0, 0.0)  # ... and 2 m east in the outage
+    out = {
+        "nav_lat": lat0 + np.degrees(n_nav / rm),
+        "nav_lon": lon0 + np.degrees(e_nav / (rn * np.cos(np.radians(lat0)))),
+        "nav_alt": np.full(len(t), 1600.5),
+        "nav_sd_n": np.full(len(t), 0.2), "nav_sd_e": np.where(t < T0 + 5, 1.0, 0.5),
+        "nav_sd_d": np.full(len(t), 1.0), "nav_status": np.ones(len(t)),
+    }  # fmt: skip
+    replay = SimpleNamespace(
+        sources=SimpleNamespace(reference=ref), outputs=out, t_gpst=t,
+        outages=parse_outages("4-6", T0, T0 + 10),
+    )  # fmt: skip
+    s = score(replay)
+    later = s.t > ft[1]
+    np.testing.assert_allclose(s.err[later, 0], 0.3, atol=1e-6)
+    np.testing.assert_allclose(s.err[:, 2], -0.5, atol=1e-6)
+    np.testing.assert_allclose(s.ends, [[T0 + 5.75, np.hypot(0.3, 2.0)]], atol=1e-5)
+    f = {k: v for k, (v, _) in s.figures.items()}
+    # in the outage: 2 m east is inside 3 x 1.0 for t < 5 s, outside 3 x 0.5 after
+    assert f["inside_3sigma"] == pytest.approx(4 / 8)
+    assert f["outside_h_max"] == pytest.approx(0.3, abs=1e-6)
