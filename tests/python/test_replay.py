@@ -220,3 +220,26 @@ def test_score_errors_in_metres_outage_ends_and_3sigma_share():
     # in the outage: 2 m east is inside 3 x 1.0 for t < 5 s, outside 3 x 0.5 after
     assert f["inside_3sigma"] == pytest.approx(4 / 8)
     assert f["outside_h_max"] == pytest.approx(0.3, abs=1e-6)
+
+
+def test_outside_fallback_mount_convention_and_levelling():
+    from harness.replay.outside import level, mount_matrix
+
+    def rx(a):
+        c, s = np.cos(np.radians(a)), np.sin(np.radians(a))
+        return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+    def ry(a):
+        c, s = np.cos(np.radians(a)), np.sin(np.radians(a))
+        return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+
+    def rz(a):
+        c, s = np.cos(np.radians(a)), np.sin(np.radians(a))
+        return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+    # the interface: C_sb = Rz(yaw) Ry(pitch) Rx(roll)
+    np.testing.assert_allclose(mount_matrix(10, 20, 30), rz(30) @ ry(20) @ rx(10), atol=1e-12)
+    # a body rolled 5 deg and pitched -3 deg at rest: f_b = C_nb (0, 0, -g)
+    c_bn = rz(40) @ ry(-3) @ rx(5)
+    roll, pitch = level(c_bn.T @ [0.0, 0.0, -9.8])
+    assert np.degrees([roll, pitch]) == pytest.approx([5.0, -3.0])
