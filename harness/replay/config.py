@@ -9,7 +9,8 @@ documented line by line). Tables:
   it the time column is GPST in Unix-style seconds); `time_offset` (s added to the IMU's GPST);
   `max_gap` (s: a longer gap between samples is an error).
 - `[gnss]`: `file` (RTKLIB .pos), `quality` (the Q flags fed to the FMU), `sigmas` (feed each
-  fix's own sigmas as `gps_sd_h`, `gps_sd_alt`, `gps_sd_vel`), `velocity` (feed the velocities).
+  fix's own sigmas as `gps_sd_h`, `gps_sd_alt`, `gps_sd_vel`). The FMU fuses `gps_vn/ve/vd` with
+  every fix, so the solution must carry velocities (a file without them is refused).
 - `[reference]`: `file` (RTKLIB .pos) and `quality` (the Q flags trusted as truth).
 - `[outages]`: the default plan, `spec = "START:LENGTH:GAP"` (see `outages.py`).
 - `[fmu.parameters]`: FMU parameters by name, each checked against the FMU's own
@@ -48,7 +49,6 @@ class SolutionSource:
     file: Path
     quality: tuple[int, ...]
     sigmas: bool = True
-    velocity: bool = True
 
 
 @dataclass(frozen=True)
@@ -82,7 +82,7 @@ def _known(table: dict, keys: set[str], where: str) -> None:
 
 
 def _solution(table: dict, root: Path, where: str, default_q: list[int]) -> SolutionSource:
-    _known(table, {"file", "quality", "sigmas", "velocity"}, where)
+    _known(table, {"file", "quality", "sigmas"}, where)
     quality = tuple(_take(table, "quality", list, where, default_q))
     if not quality or not all(isinstance(q, int) for q in quality):
         raise ConfigError(f"{where}: quality must be a list of integer Q flags")
@@ -90,7 +90,6 @@ def _solution(table: dict, root: Path, where: str, default_q: list[int]) -> Solu
         file=root / _take(table, "file", str, where),
         quality=quality,
         sigmas=_take(table, "sigmas", bool, where, True),
-        velocity=_take(table, "velocity", bool, where, True),
     )
 
 

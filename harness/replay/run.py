@@ -22,10 +22,6 @@ OUTPUTS = (
     "nav_yaw", "nav_sd_n", "nav_sd_e", "nav_sd_d", "nav_status", "meas_accepted",
     "meas_rejected",
 )  # fmt: skip
-#: Per-fix sigma inputs (the receiver's own) and the base fix inputs.
-SIGMA_INPUTS = ("gps_sd_h", "gps_sd_alt", "gps_sd_vel")
-FIX_INPUTS = ("gps_lat", "gps_lon", "gps_alt")
-VEL_INPUTS = ("gps_vn", "gps_ve", "gps_vd")
 
 
 @dataclass
@@ -55,19 +51,21 @@ class Replay:
     outside: bool = False
 
 
-def fix_values(src: Sources, sigmas: bool, velocity: bool) -> dict[str, np.ndarray]:
-    """FMU input name -> per-fix values from the fed GNSS solution."""
+def fix_values(src: Sources, sigmas: bool) -> dict[str, np.ndarray]:
+    """FMU input name -> per-fix values from the fed GNSS solution.
+
+    The FMU fuses the velocity inputs with every fix (held at 0 they would be fused as a
+    standstill), so a solution without velocities is refused rather than fed without them.
+    """
     g = src.gnss
+    if np.isnan(g.vel).any():
+        raise ConfigError(f"{g.path}: no velocities (RTKLIB: output velocity); the FMU needs them")
     values = {"gps_lat": g.lat, "gps_lon": g.lon, "gps_alt": g.height}
-    if velocity:
-        if np.isnan(g.vel).any():
-            raise ConfigError(f"{g.path}: [gnss] velocity = true but the file has no velocities")
-        values.update(gps_vn=g.vel[:, 0], gps_ve=g.vel[:, 1], gps_vd=-g.vel[:, 2])
+    values.update(gps_vn=g.vel[:, 0], gps_ve=g.vel[:, 1], gps_vd=-g.vel[:, 2])
     if sigmas:
         values["gps_sd_h"] = np.sqrt(0.5 * (g.sd[:, 0] ** 2 + g.sd[:, 1] ** 2))
         values["gps_sd_alt"] = g.sd[:, 2]
-        if velocity:
-            values["gps_sd_vel"] = np.sqrt(np.mean(g.sd_vel**2, axis=1))
+        values["gps_sd_vel"] = np.sqrt(np.mean(g.sd_vel**2, axis=1))
     return values
 
 
@@ -83,7 +81,7 @@ def prepare(
     src = load_sources(cfg)
     notes = list(src.notes)
     params = dict(cfg.parameters)
-    values = fix_values(src, cfg.gnss.sigmas, cfg.gnss.velocity)
+    values = fix_values(src, cfg.gnss.sigmas)
     gyro, accel, t = src.imu.gyro, src.imu.accel, src.imu_gpst
     if seconds is not None:
         keep = t <= t[0] + seconds

@@ -243,3 +243,13 @@ def test_outside_fallback_mount_convention_and_levelling():
     c_bn = rz(40) @ ry(-3) @ rx(5)
     roll, pitch = level(c_bn.T @ [0.0, 0.0, -9.8])
     assert np.degrees([roll, pitch]) == pytest.approx([5.0, -3.0])
+
+
+def test_a_solution_without_velocities_is_refused(tmp_path, fmu_path):
+    cfg = dataset(tmp_path, T0 + 1 + 0.01 * np.arange(300), T0 + 1.25 + 0.25 * np.arange(8))
+    short = [
+        " ".join(line.split()[:15]) + "\n" for line in cfg.gnss.file.read_text().splitlines()[2:]
+    ]
+    cfg.gnss.file.write_text(POS_HEAD + "".join(short))
+    with pytest.raises(ConfigError, match="gnss.pos: no velocities"):
+        prepare(cfg, fmu_path, "off")
