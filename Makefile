@@ -34,7 +34,7 @@ fmu:
 
 demo: venv fmu
 	$(PY) -m harness study --fmu $(FMU) --out report
-	$(PY) -m harness replay data/walk_0827 --fmu $(FMU) --out report
+	$(PY) -m harness replay data/walk_0827 --fmu $(FMU) --out report --outside auto
 
 lint: venv
 	cargo fmt --all -- --check

@@ -33,9 +33,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     p.add_argument("--runner", choices=("fmpy", "hil"), default="fmpy", help="FMPy or gpsins-hil")
     p.add_argument(
         "--outside",
-        action="store_true",
-        help="development fallback for an FMU without imu_mount_*/align=2: rotate and align "
-        "in the harness",
+        choices=("off", "on", "auto"),
+        default="off",
+        help="development fallback for an FMU without imu_mount_*/align=2: rotate and align in "
+        "the harness (on), or only if the FMU lacks them (auto); the report says so",
     )
     p.add_argument(
         "--reference-quality",
@@ -70,7 +71,10 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
             print(json.dumps(check_mounting(cfg), indent=1))
             return 0
-        replay = run_replay(cfg, args.fmu, args.outage, args.seconds, args.runner, args.outside)
+        from harness.replay.outside import fmu_lacks_features
+
+        outside = args.outside == "on" or (args.outside == "auto" and fmu_lacks_features(args.fmu))
+        replay = run_replay(cfg, args.fmu, args.outage, args.seconds, args.runner, outside)
     except (ConfigError, LogError, ValueError) as e:
         raise SystemExit(f"error: {e}") from e
     s = score(replay)

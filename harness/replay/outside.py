@@ -13,10 +13,21 @@ This is not what a user gets from the FMU; the report says when it was used.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
+from fmpy import read_model_description
 from scipy.spatial.transform import Rotation
 
 MOUNT = ("imu_mount_roll", "imu_mount_pitch", "imu_mount_yaw")
+#: The FMU features this fallback stands in for.
+FEATURES = (*MOUNT, "align_speed")
+
+
+def fmu_lacks_features(fmu: str | Path) -> bool:
+    """True when the FMU has not got `imu_mount_*` and `align_speed` (for `--outside auto`)."""
+    names = {v.name for v in read_model_description(str(fmu)).modelVariables}
+    return not set(FEATURES) <= names
 
 
 def mount_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:

@@ -117,7 +117,13 @@ def write_section(out: str | Path, replay, score: Score) -> tuple[str, str, list
         [[float(te - float(replay.sources.gnss.time[0])), float(he)] for te, he in score.ends],
     )
     notes = "".join(f"<li>{html.escape(n)}</li>" for n in replay.notes)
-    text = (
+    warn = (
+        "<p><b>Mounting and alignment were done by the harness (--outside), not by the FMU: "
+        "these are not a user's figures.</b></p>"
+        if replay.outside
+        else ""
+    )
+    text = warn + (
         f"<p>{html.escape(str(replay.config.path))}, outages {html.escape(replay.outages.spec)}"
         f" (times after the first fix). Scored against the fixed-RTK epochs.</p>"
         f"{table}{ends}<ul>{notes}</ul>"

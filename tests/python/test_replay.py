@@ -128,19 +128,15 @@ WALK = "data/walk_0827"
 FULL_OUTAGE_END, FULL_OUTSIDE_MAX = 2.20, 0.082
 
 
-def _features(fmu_path) -> bool:
-    from fmpy import read_model_description
-
-    names = {v.name for v in read_model_description(str(fmu_path)).modelVariables}
-    return {"imu_mount_roll", "align_speed", "gps_sd_h"} <= names
-
-
 @pytest.fixture(scope="module")
 def walk_slice(fmu_path):
+    from harness.replay.outside import fmu_lacks_features
     from harness.replay.run import run_replay
 
     cfg = load_config(WALK)
-    return run_replay(cfg, fmu_path, "40:15:45", seconds=60.0, use_outside=not _features(fmu_path))
+    return run_replay(
+        cfg, fmu_path, "40:15:45", seconds=60.0, use_outside=fmu_lacks_features(fmu_path)
+    )
 
 
 def test_walk_slice_regression(walk_slice):
