@@ -35,8 +35,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         "--outside",
         choices=("off", "on", "auto"),
         default="off",
-        help="development fallback for an FMU without imu_mount_*/align=2: rotate and align in "
-        "the harness (on), or only if the FMU lacks them (auto); the report says so",
+        help="development fallback for an FMU without imu_mount_* or align=2: rotate and align "
+        "in the harness (on), or only what the FMU cannot do (auto); the report says so",
     )
     p.add_argument(
         "--reference-quality",
@@ -71,9 +71,11 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
             print(json.dumps(check_mounting(cfg), indent=1))
             return 0
-        from harness.replay.outside import fmu_lacks_features
+        from harness.replay.outside import PARTS, missing_features
 
-        outside = args.outside == "on" or (args.outside == "auto" and fmu_lacks_features(args.fmu))
+        outside = {"off": frozenset(), "on": PARTS}.get(args.outside)
+        if outside is None:
+            outside = missing_features(args.fmu)
         replay = run_replay(cfg, args.fmu, args.outage, args.seconds, args.runner, outside)
     except (ConfigError, LogError, ValueError) as e:
         raise SystemExit(f"error: {e}") from e

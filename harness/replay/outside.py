@@ -1,8 +1,9 @@
-"""Development fallback, `--outside`: mounting and alignment done by the harness, not the FMU.
+"""Development fallback, `--outside`: mounting or alignment done by the harness, not the FMU.
 
-For an FMU that predates `imu_mount_*` and `align=2`: the samples are rotated to the body axes
+For an FMU that lacks `imu_mount_*` (part `mount`): the samples are rotated to the body axes
 here with the config's `imu_mount_*` (the interface's convention, v_b = C_sb v_s with
-C_sb = Rz(yaw) Ry(pitch) Rx(roll)), and the FMU starts from `init_*` (`align=0`) computed here:
+C_sb = Rz(yaw) Ry(pitch) Rx(roll)). For an FMU that refuses `align=2` (part `align`): the FMU
+starts from `init_*` (`align=0`) computed here:
 level from the mean specific force over the first `align_time` s (the log must start at rest),
 heading such that the gyro-propagated heading equals the GNSS course at the first fix with
 `align_speed` (rotating the start about the vertical rotates the whole attitude history the
@@ -19,15 +20,64 @@ import numpy as np
 from fmpy import read_model_description
 from scipy.spatial.transform import Rotation
 
+from harness.cosim import StepInputs, run_fmu
+from harness.cosim.driver import FmuError
+
 MOUNT = ("imu_mount_roll", "imu_mount_pitch", "imu_mount_yaw")
-#: The FMU features this fallback stands in for.
-FEATURES = (*MOUNT, "align_speed")
+PARTS = frozenset({"mount", "align"})
 
 
-def fmu_lacks_features(fmu: str | Path) -> bool:
-    """True when the FMU has not got `imu_mount_*` and `align_speed` (for `--outside auto`)."""
+def missing_features(fmu: str | Path) -> frozenset[str]:
+    """The parts the FMU cannot do itself (for `--outside auto`): `mount` if it has no
+    `imu_mount_*`, `align` if it refuses `align=2` at initialization (tried on one step)."""
     names = {v.name for v in read_model_description(str(fmu)).modelVariables}
-    return not set(FEATURES) <= names
+    parts = set()
+    if not set(MOUNT) <= names:
+        parts.add("mount")
+    if "align_speed" not in names:
+        parts.add("align")
+    else:
+        probe = StepInputs(dt=0.01, real={"imu_accel_z": np.array([-9.8])})
+        try:
+            run_fmu(fmu, {"mode": 2, "align": 2}, probe, outputs=("nav_status",))
+        except FmuError:
+            parts.add("align")
+    return frozenset(parts)
+
+
+def stand_in(parts, params, values, variables, t, gyro, accel, gnss):
+    """Do `parts` of the FMU's work here; return the samples to feed and a note for the report.
+
+    Mutates `params` (mounting removed with `mount`; `align=0` and `init_*` with `align`) and
+    drops from `params` and `values` the names the FMU lacks."""
+    c = mount_matrix(*(float(params.get(n, 0.0)) for n in MOUNT))
+    done = []
+    if "align" in parts and params.get("align") == 2:
+        start = initial_state(
+            t, gyro @ c.T, accel @ c.T, gnss.time, gnss.vel * [1, 1, -1],
+            float(params.get("align_time", 1.0)), float(params.pop("align_speed", 0.5)),
+        )  # fmt: skip
+        j = int(np.argmin(abs(gnss.time - t[0])))
+        params.update(start, init_lat=gnss.lat[j], init_lon=gnss.lon[j], init_alt=gnss.height[j])
+        params["align"] = 0
+        done.append(
+            "FMU initialized by the harness (init_roll/pitch/yaw "
+            + "/".join(f"{start[k]:.2f}" for k in ("init_roll", "init_pitch", "init_yaw"))
+            + " deg, align=0)"
+        )
+    if "mount" in parts:
+        for n in MOUNT:
+            params.pop(n, None)
+        gyro, accel = gyro @ c.T, accel @ c.T
+        done.append("samples rotated to the body by the harness")
+    dropped = sorted(n for n in list(params) + list(values) if n not in variables)
+    for n in dropped:
+        params.pop(n, None)
+        values.pop(n, None)
+    note = f"DEVELOPMENT FALLBACK (--outside): {'; '.join(done) or 'nothing to do'}"
+    if dropped:
+        note += f"; not applied, the FMU lacks them: {dropped}"
+    return gyro, accel, note
 
 
 def mount_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:

@@ -82,7 +82,7 @@ def error_figure(path: Path, replay, score: Score) -> Path:
 def summary_rows(replay, score: Score) -> list[dict]:
     """One row per figure, and one per outage end, as the study's summary rows."""
     run = f"replay_{replay.config.name}"
-    base = {"run": run, "outages": replay.outages.spec, "outside_fmu": replay.outside}
+    base = {"run": run, "outages": replay.outages.spec, "outside_fmu": sorted(replay.outside)}
     rows = [{**base, "metric": k, "value": v, "unit": u} for k, (v, u) in score.figures.items()]
     t0 = float(replay.sources.gnss.time[0])
     for k, (te, he) in enumerate(score.ends):
@@ -118,7 +118,7 @@ def write_section(out: str | Path, replay, score: Score) -> tuple[str, str, list
     )
     notes = "".join(f"<li>{html.escape(n)}</li>" for n in replay.notes)
     warn = (
-        "<p><b>Mounting and alignment were done by the harness (--outside), not by the FMU: "
+        f"<p><b>Done by the harness (--outside), not by the FMU: {sorted(replay.outside)}; "
         "these are not a user's figures.</b></p>"
         if replay.outside
         else ""

@@ -37,7 +37,7 @@ class Replay:
         t_gpst: (N+1,) GPST of each output row.
         outputs: name -> (N+1,) values.
         notes: skips, corrections and fallbacks, for the report.
-        outside: the development fallback (mounting/alignment in the harness) was used.
+        outside: what the harness did in the FMU's stead (`mount`, `align`; empty: nothing).
     """
 
     config: ReplayConfig
@@ -48,7 +48,7 @@ class Replay:
     t_gpst: np.ndarray
     outputs: dict[str, np.ndarray]
     notes: list[str] = field(default_factory=list)
-    outside: bool = False
+    outside: frozenset[str] = frozenset()
 
 
 def fix_values(src: Sources, sigmas: bool) -> dict[str, np.ndarray]:
@@ -74,9 +74,12 @@ def prepare(
     fmu: str | Path,
     outage_spec: str | None,
     seconds: float | None = None,
-    use_outside: bool = False,
+    outside: frozenset[str] = frozenset(),
 ) -> tuple[Sources, Timeline, Outages, dict[str, Any], list[str]]:
-    """Read, check and lay out everything a run needs; raise before the FMU is touched."""
+    """Read, check and lay out everything a run needs; raise before the FMU is touched.
+
+    `outside` names the FMU features the harness stands in for (`mount`, `align`; see
+    `outside.py`), for development against an FMU that lacks them."""
     variables = {v.name: v for v in read_model_description(str(fmu)).modelVariables}
     src = load_sources(cfg)
     notes = list(src.notes)
@@ -86,36 +89,11 @@ def prepare(
     if seconds is not None:
         keep = t <= t[0] + seconds
         gyro, accel, t = gyro[keep], accel[keep], t[keep]
-    if use_outside:
-        c = dev.mount_matrix(*(float(params.pop(n, 0.0)) for n in dev.MOUNT))
-        gyro, accel = gyro @ c.T, accel @ c.T
-        g = src.gnss
-        speed = float(params.pop("align_speed", 0.5))
-        if params.get("align") == 2:
-            params.update(
-                dev.initial_state(
-                    t,
-                    gyro,
-                    accel,
-                    g.time,
-                    g.vel * [1, 1, -1],
-                    float(params.get("align_time", 1.0)),
-                    speed,
-                )
-            )
-            j = int(np.argmin(abs(g.time - t[0])))
-            params.update(init_lat=g.lat[j], init_lon=g.lon[j], init_alt=g.height[j], align=0)
-        dropped = sorted(n for n in params if n not in variables)
-        dropped += sorted(n for n in values if n not in variables)
-        for n in dropped:
-            params.pop(n, None)
-            values.pop(n, None)
-        notes.append(
-            "DEVELOPMENT FALLBACK (--outside): samples rotated and the FMU initialized by the "
-            f"harness (init_roll/pitch/yaw {params.get('init_roll', 0):.2f}/"
-            f"{params.get('init_pitch', 0):.2f}/{params.get('init_yaw', 0):.2f} deg); "
-            f"not applied, the FMU lacks them: {dropped}"
+    if outside:
+        gyro, accel, note = dev.stand_in(
+            outside, params, values, variables, t, gyro, accel, src.gnss
         )
+        notes.append(note)
     check_against_fmu(list(params), variables, "parameter", f"{cfg.path} [fmu.parameters]")
     check_against_fmu(list(values), variables, "input", f"{cfg.path} [gnss]")
     spec = cfg.outages if outage_spec is None else outage_spec
@@ -134,10 +112,10 @@ def run_replay(
     outage_spec: str | None = None,
     seconds: float | None = None,
     runner: str = "fmpy",
-    use_outside: bool = False,
+    outside: frozenset[str] = frozenset(),
 ) -> Replay:
     """Run the data set through the FMU with FMPy (`runner="fmpy"`) or `gpsins-hil`."""
-    src, tl, outages, params, notes = prepare(cfg, fmu, outage_spec, seconds, use_outside)
+    src, tl, outages, params, notes = prepare(cfg, fmu, outage_spec, seconds, outside)
     if runner == "fmpy":
         run = run_fmu(fmu, params, tl.inputs, outputs=OUTPUTS, start_time=float(tl.inputs.times[0]))
         t, outputs = run.t, run.outputs
@@ -148,4 +126,4 @@ def run_replay(
         t, outputs = res.t, res.outputs
     else:
         raise ValueError(f"runner {runner!r} is not fmpy or hil")
-    return Replay(cfg, src, tl, outages, params, t + tl.origin, outputs, notes, use_outside)
+    return Replay(cfg, src, tl, outages, params, t + tl.origin, outputs, notes, frozenset(outside))

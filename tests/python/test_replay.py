@@ -120,23 +120,22 @@ def test_config_errors_name_file_and_key(tmp_path):
 
 # --- the walk (data/walk_0827), a real log ------------------------------------------------
 WALK = "data/walk_0827"
-#: The full run (`python -m harness replay data/walk_0827`, outages 40:15:45): outage 1 ends
-#: 2.20 m off, outside the outages at most 0.082 m, 97 % of outage epochs inside 3 sigma.
-#: The first 60 s hold that outage whole, so the slice must give the same figures; the bounds
-#: leave room for a better filter, not for a broken one (a wrong mounting sign or clock
-#: gives tens of metres).
-FULL_OUTAGE_END, FULL_OUTSIDE_MAX = 2.20, 0.082
+#: The full run (`python -m harness replay data/walk_0827 --outside auto`, outages 40:15:45,
+#: the FMU's own mounting and per-fix sigmas, alignment by the harness): outage 1 ends 1.20 m
+#: off, outside the outages at most 0.22 m (walking starts at 11 s), 97 % of outage epochs
+#: inside 3 sigma. The first 60 s hold that outage whole, so the slice must give the same
+#: figures; the bounds leave room for a better filter, not for a broken one (a wrong mounting
+#: sign or clock gives metres to tens of metres).
+FULL_OUTAGE_END, FULL_OUTSIDE_MAX = 1.20, 0.222
 
 
 @pytest.fixture(scope="module")
 def walk_slice(fmu_path):
-    from harness.replay.outside import fmu_lacks_features
+    from harness.replay.outside import missing_features
     from harness.replay.run import run_replay
 
     cfg = load_config(WALK)
-    return run_replay(
-        cfg, fmu_path, "40:15:45", seconds=60.0, use_outside=fmu_lacks_features(fmu_path)
-    )
+    return run_replay(cfg, fmu_path, "40:15:45", seconds=60.0, outside=missing_features(fmu_path))
 
 
 def test_walk_slice_regression(walk_slice):
@@ -156,7 +155,7 @@ def test_walk_through_gpsins_hil_gives_the_same_outputs(fmu_path, walk_slice):
 
     cfg = load_config(WALK)
     hil = run_replay(
-        cfg, fmu_path, "40:15:45", seconds=60.0, runner="hil", use_outside=walk_slice.outside
+        cfg, fmu_path, "40:15:45", seconds=60.0, runner="hil", outside=walk_slice.outside
     )
     assert np.array_equal(hil.t_gpst, walk_slice.t_gpst)
     for name, values in walk_slice.outputs.items():
