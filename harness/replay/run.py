@@ -10,18 +10,15 @@ import numpy as np
 from fmpy import read_model_description
 
 from harness.cosim import run_fmu
+from harness.interface import interface
 from harness.replay import outside as dev
 from harness.replay.config import ConfigError, ReplayConfig, check_against_fmu
 from harness.replay.outages import Outages, parse_outages
 from harness.replay.sources import Sources, load_sources
 from harness.replay.timeline import Timeline, build_timeline
 
-#: Outputs a replay records.
-OUTPUTS = (
-    "nav_lat", "nav_lon", "nav_alt", "nav_vn", "nav_ve", "nav_vd", "nav_roll", "nav_pitch",
-    "nav_yaw", "nav_sd_n", "nav_sd_e", "nav_sd_d", "nav_status", "meas_accepted",
-    "meas_rejected",
-)  # fmt: skip
+#: The output groups a replay records (solution, its sigmas, status, measurement counters).
+OUTPUT_GROUPS = ("solution", "sigmas", "status", "counters")
 
 
 @dataclass
@@ -99,8 +96,9 @@ def prepare(
     spec = cfg.outages if outage_spec is None else outage_spec
     outages = parse_outages(spec, float(src.gnss.time[0]), float(src.gnss.time[-1]))
     fed = ~outages.inside(src.gnss.time) & (src.gnss.time < t[-1])
+    imu_names = interface(fmu).names("imu_rates")
     timeline = build_timeline(
-        t, gyro, accel, src.gnss.time[fed], {k: v[fed] for k, v in values.items()}
+        t, gyro, accel, src.gnss.time[fed], {k: v[fed] for k, v in values.items()}, imu_names
     )
     notes.append(f"{int(np.sum(~fed))} of {len(fed)} fixes withheld (outages, slice end)")
     return src, timeline, outages, params, notes
@@ -116,13 +114,14 @@ def run_replay(
 ) -> Replay:
     """Run the data set through the FMU with FMPy (`runner="fmpy"`) or `gpsins-hil`."""
     src, tl, outages, params, notes = prepare(cfg, fmu, outage_spec, seconds, outside)
+    wanted = interface(fmu).names(*OUTPUT_GROUPS)
     if runner == "fmpy":
-        run = run_fmu(fmu, params, tl.inputs, outputs=OUTPUTS, start_time=float(tl.inputs.times[0]))
+        run = run_fmu(fmu, params, tl.inputs, outputs=wanted, start_time=float(tl.inputs.times[0]))
         t, outputs = run.t, run.outputs
     elif runner == "hil":
         from harness.hil import replay as hil_replay
 
-        res = hil_replay(fmu, params, tl.inputs, outputs=OUTPUTS)
+        res = hil_replay(fmu, params, tl.inputs, outputs=wanted)
         t, outputs = res.t, res.outputs
     else:
         raise ValueError(f"runner {runner!r} is not fmpy or hil")

@@ -19,7 +19,6 @@ import numpy as np
 
 from harness.cosim import StepInputs
 from harness.cosim.held import held_inputs, merge
-from harness.cosim.inputs import IMU_RATES
 
 #: A GNSS epoch closer than this to an IMU sample is fused at the sample (s).
 SNAP = 2e-4
@@ -48,10 +47,12 @@ def build_timeline(
     accel: np.ndarray,
     fix_time: np.ndarray,
     fix_values: dict[str, np.ndarray],
+    imu_names: tuple[str, ...],
 ) -> Timeline:
     """Inputs over [imu_time[0], imu_time[-1]] with the fixes (inside that span) at their times.
 
     `fix_values` maps FMU input names (`gps_lat`, ...) to per-fix values; `gps_fix` counts.
+    `imu_names` are the FMU's six rate inputs (its `imu_rates` group: gyro x/y/z, accel x/y/z).
     """
     origin = float(np.floor(imu_time[0]))
     ti = imu_time - origin
@@ -68,7 +69,7 @@ def build_timeline(
     # the sample describing step [p_k, p_k+1] is the first at or after p_k+1
     sample = np.searchsorted(ti, points[1:] - SNAP / 2, side="left")
     rates = np.hstack([gyro, accel])[sample]
-    imu = StepInputs(dt=1.0, real={name: rates[:, i] for i, name in enumerate(IMU_RATES)})
+    imu = StepInputs(dt=1.0, real={name: rates[:, i] for i, name in enumerate(imu_names)})
     where = np.where(snapped, at, tf)
     fix_step = np.searchsorted(points, where - SNAP / 4)
     if len(fix_step) and fix_step.max() >= n:

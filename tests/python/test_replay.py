@@ -64,7 +64,8 @@ def test_timeline_fuses_each_fix_at_its_time_with_positive_steps():
     rng = np.random.default_rng(2)
     gyro, accel = rng.normal(size=(200, 3)), rng.normal(size=(200, 3))
     fixes = np.array([T0 + 0.75, t[50] + SNAP / 2, T0 + 1.5])  # between, at, between samples
-    tl = build_timeline(t, gyro, accel, fixes, {"gps_lat": np.array([1.0, 2.0, 3.0])})
+    rates = ("imu_gyro_x", "imu_gyro_y", "imu_gyro_z", "imu_accel_x", "imu_accel_y", "imu_accel_z")
+    tl = build_timeline(t, gyro, accel, fixes, {"gps_lat": np.array([1.0, 2.0, 3.0])}, rates)
     p = tl.inputs.times
     assert tl.origin == T0 and np.all(np.diff(p) > 0) and np.diff(p).min() >= SNAP
     assert len(p) == len(t) + 2  # two fixes between samples, one snapped
