@@ -35,7 +35,7 @@ fmu:
 
 demo: venv fmu
 	$(PY) -m harness study --fmu $(FMU) --out report
-	$(PY) -m harness replay data/walk_0827 --fmu $(FMU) --out report
+	$(PY) -m harness replay data/walk_0827 --fmu $(FMU) --out report --outside auto
 
 cosim: venv fmu
 	$(PY) -m harness cosim --fmu $(FMU) --out report/cosim

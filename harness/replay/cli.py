@@ -33,14 +33,20 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     p.add_argument("--runner", choices=("fmpy", "hil"), default="fmpy", help="FMPy or gpsins-hil")
     p.add_argument(
         "--outside",
-        action="store_true",
-        help="development fallback for an FMU without imu_mount_*/align=2: rotate and align "
-        "in the harness",
+        choices=("off", "on", "auto"),
+        default="off",
+        help="development fallback for an FMU without imu_mount_* or align=2: rotate and align "
+        "in the harness (on), or only what the FMU cannot do (auto); the report says so",
     )
     p.add_argument(
         "--reference-quality",
         default=None,
         help="Q flags of the reference, e.g. 1,2 (default: the config's [reference] quality)",
+    )
+    p.add_argument(
+        "--check-mounting",
+        action="store_true",
+        help="only test the config's imu_mount_* against the data (rest, yaw rate, heading)",
     )
     p.add_argument("--out", default="report", help="folder for the figures and JSON")
     p.set_defaults(func=cmd_replay)
@@ -60,7 +66,17 @@ def cmd_replay(args: argparse.Namespace) -> int:
         if args.reference_quality:
             q = tuple(int(x) for x in args.reference_quality.split(","))
             cfg = replace(cfg, reference=replace(cfg.reference, quality=q))
-        replay = run_replay(cfg, args.fmu, args.outage, args.seconds, args.runner, args.outside)
+        if args.check_mounting:
+            from harness.replay.mounting import check_mounting
+
+            print(json.dumps(check_mounting(cfg), indent=1))
+            return 0
+        from harness.replay.outside import PARTS, missing_features
+
+        outside = {"off": frozenset(), "on": PARTS}.get(args.outside)
+        if outside is None:
+            outside = missing_features(args.fmu)
+        replay = run_replay(cfg, args.fmu, args.outage, args.seconds, args.runner, outside)
     except (ConfigError, LogError, ValueError) as e:
         raise SystemExit(f"error: {e}") from e
     s = score(replay)

@@ -64,7 +64,8 @@ def test_timeline_fuses_each_fix_at_its_time_with_positive_steps():
     rng = np.random.default_rng(2)
     gyro, accel = rng.normal(size=(200, 3)), rng.normal(size=(200, 3))
     fixes = np.array([T0 + 0.75, t[50] + SNAP / 2, T0 + 1.5])  # between, at, between samples
-    tl = build_timeline(t, gyro, accel, fixes, {"gps_lat": np.array([1.0, 2.0, 3.0])})
+    rates = ("imu_gyro_x", "imu_gyro_y", "imu_gyro_z", "imu_accel_x", "imu_accel_y", "imu_accel_z")
+    tl = build_timeline(t, gyro, accel, fixes, {"gps_lat": np.array([1.0, 2.0, 3.0])}, rates)
     p = tl.inputs.times
     assert tl.origin == T0 and np.all(np.diff(p) > 0) and np.diff(p).min() >= SNAP
     assert len(p) == len(t) + 2  # two fixes between samples, one snapped
@@ -120,27 +121,22 @@ def test_config_errors_name_file_and_key(tmp_path):
 
 # --- the walk (data/walk_0827), a real log ------------------------------------------------
 WALK = "data/walk_0827"
-#: The full run (`python -m harness replay data/walk_0827`, outages 40:15:45): outage 1 ends
-#: 2.20 m off, outside the outages at most 0.082 m, 97 % of outage epochs inside 3 sigma.
-#: The first 60 s hold that outage whole, so the slice must give the same figures; the bounds
-#: leave room for a better filter, not for a broken one (a wrong mounting sign or clock
-#: gives tens of metres).
-FULL_OUTAGE_END, FULL_OUTSIDE_MAX = 2.20, 0.082
-
-
-def _features(fmu_path) -> bool:
-    from fmpy import read_model_description
-
-    names = {v.name for v in read_model_description(str(fmu_path)).modelVariables}
-    return {"imu_mount_roll", "align_speed", "gps_sd_h"} <= names
+#: The full run (`python -m harness replay data/walk_0827 --outside auto`, outages 40:15:45,
+#: the FMU's own mounting and per-fix sigmas, alignment by the harness): outage 1 ends 1.20 m
+#: off, outside the outages at most 0.22 m (walking starts at 11 s), 97 % of outage epochs
+#: inside 3 sigma. The first 60 s hold that outage whole, so the slice must give the same
+#: figures; the bounds leave room for a better filter, not for a broken one (a wrong mounting
+#: sign or clock gives metres to tens of metres).
+FULL_OUTAGE_END, FULL_OUTSIDE_MAX = 1.20, 0.222
 
 
 @pytest.fixture(scope="module")
 def walk_slice(fmu_path):
+    from harness.replay.outside import missing_features
     from harness.replay.run import run_replay
 
     cfg = load_config(WALK)
-    return run_replay(cfg, fmu_path, "40:15:45", seconds=60.0, use_outside=not _features(fmu_path))
+    return run_replay(cfg, fmu_path, "40:15:45", seconds=60.0, outside=missing_features(fmu_path))
 
 
 def test_walk_slice_regression(walk_slice):
@@ -160,9 +156,96 @@ def test_walk_through_gpsins_hil_gives_the_same_outputs(fmu_path, walk_slice):
 
     cfg = load_config(WALK)
     hil = run_replay(
-        cfg, fmu_path, "40:15:45", seconds=60.0, runner="hil", use_outside=walk_slice.outside
+        cfg, fmu_path, "40:15:45", seconds=60.0, runner="hil", outside=walk_slice.outside
     )
     assert np.array_equal(hil.t_gpst, walk_slice.t_gpst)
     for name, values in walk_slice.outputs.items():
         assert np.array_equal(hil.outputs[name], values), name
     assert score(hil).figures == score(walk_slice).figures
+
+
+def test_walk_mounting_claim_holds_and_its_yaw_flip_fails():
+    from harness.replay.mounting import check_mounting
+
+    claimed, flipped = check_mounting(load_config(WALK)).values()
+    assert (
+        abs(claimed["rest_f_z"] + 9.8) < 0.2
+        and np.hypot(claimed["rest_f_x"], claimed["rest_f_y"]) < 0.3
+    )
+    assert claimed["yaw_rate_correlation"] > 0.8
+    assert claimed["disagreement_deg"] < 30 and flipped["disagreement_deg"] > 150
+
+
+def test_score_errors_in_metres_outage_ends_and_3sigma_share():
+    from types import SimpleNamespace
+
+    from harness.logs.rtklib_pos import PosLog
+    from harness.replay.score import score
+    from harness.scoring.errors import radii
+
+    ft = T0 + 0.25 * np.arange(1, 41)  # reference epochs over 10 s, moving 1 m/s north
+    lat0, lon0 = 40.0, -105.0
+    rm, rn = radii(np.radians(lat0))
+    rm, rn = rm + 1600.0, rn + 1600.0  # at the reference's height
+    north = 1.0 * (ft - ft[0])
+    ref = PosLog(
+        path=None, time=ft, lat=lat0 + np.degrees(north / rm), lon=np.full(40, lon0),
+        height=np.full(40, 1600.0), q=np.ones(40, int), sd=np.full((40, 3), 0.01),
+        vel=np.tile([1.0, 0.0, 0.0], (40, 1)), sd_vel=np.full((40, 3), 0.05),
+    )  # fmt: skip
+    t = T0 + 0.005 * np.arange(2000)  # output rows every 5 ms, 5 ms after each epoch at worst
+    n_nav = np.interp(t, ft, north) + 0.3 * (t > ft[0])  # 0.3 m north error ...
+    e_nav = np.where((t >= T0 + 4) & (t < T0 + 6), 2.0, 0.0)  # ... and 2 m east in the outage
+    out = {
+        "nav_lat": lat0 + np.degrees(n_nav / rm),
+        "nav_lon": lon0 + np.degrees(e_nav / (rn * np.cos(np.radians(lat0)))),
+        "nav_alt": np.full(len(t), 1600.5),
+        "nav_sd_n": np.full(len(t), 0.2), "nav_sd_e": np.where(t < T0 + 5, 1.0, 0.5),
+        "nav_sd_d": np.full(len(t), 1.0), "nav_status": np.ones(len(t)),
+    }  # fmt: skip
+    replay = SimpleNamespace(
+        sources=SimpleNamespace(reference=ref), outputs=out, t_gpst=t,
+        outages=parse_outages("4-6", T0, T0 + 10),
+    )  # fmt: skip
+    s = score(replay)
+    later = s.t > ft[1]
+    np.testing.assert_allclose(s.err[later, 0], 0.3, atol=1e-6)
+    np.testing.assert_allclose(s.err[:, 2], -0.5, atol=1e-6)
+    np.testing.assert_allclose(s.ends, [[T0 + 5.75, np.hypot(0.3, 2.0)]], atol=1e-5)
+    f = {k: v for k, (v, _) in s.figures.items()}
+    # in the outage: 2 m east is inside 3 x 1.0 for t < 5 s, outside 3 x 0.5 after
+    assert f["inside_3sigma"] == pytest.approx(4 / 8)
+    assert f["outside_h_max"] == pytest.approx(0.3, abs=1e-6)
+
+
+def test_outside_fallback_mount_convention_and_levelling():
+    from harness.replay.outside import level, mount_matrix
+
+    def rx(a):
+        c, s = np.cos(np.radians(a)), np.sin(np.radians(a))
+        return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+    def ry(a):
+        c, s = np.cos(np.radians(a)), np.sin(np.radians(a))
+        return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+
+    def rz(a):
+        c, s = np.cos(np.radians(a)), np.sin(np.radians(a))
+        return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+    # the interface: C_sb = Rz(yaw) Ry(pitch) Rx(roll)
+    np.testing.assert_allclose(mount_matrix(10, 20, 30), rz(30) @ ry(20) @ rx(10), atol=1e-12)
+    # a body rolled 5 deg and pitched -3 deg at rest: f_b = C_nb (0, 0, -g)
+    c_bn = rz(40) @ ry(-3) @ rx(5)
+    roll, pitch = level(c_bn.T @ [0.0, 0.0, -9.8])
+    assert np.degrees([roll, pitch]) == pytest.approx([5.0, -3.0])
+
+
+def test_a_solution_without_velocities_is_refused(tmp_path, fmu_path):
+    cfg = dataset(tmp_path, T0 + 1 + 0.01 * np.arange(300), T0 + 1.25 + 0.25 * np.arange(8))
+    short = [
+        " ".join(line.split()[:15]) + "\n" for line in cfg.gnss.file.read_text().splitlines()[2:]
+    ]
+    cfg.gnss.file.write_text(POS_HEAD + "".join(short))
+    with pytest.raises(ConfigError, match="gnss.pos: no velocities"):
+        prepare(cfg, fmu_path, "off")
