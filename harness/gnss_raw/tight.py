@@ -25,6 +25,7 @@ from harness.gnss_raw.fmu_feed import channel_values
 from harness.gnss_raw.gps_time import WEEK_S
 from harness.gnss_raw.pipeline import FrontEnd
 from harness.gnss_raw.reference import Q_FIX, PosFile
+from harness.interface import interface
 from harness.replay import outside
 from harness.replay.config import load_config
 from harness.replay.sources import load_sources
@@ -127,7 +128,8 @@ def coupled_run(fmu: str | Path, fe: FrontEnd, dataset: str | Path, mode: int) -
     epoch_t = np.array([e.week * WEEK_S + e.tow + GPS_ORIGIN_UNIX for e in fe.epochs])
     inside = (epoch_t > t[0]) & (epoch_t < t[-1])
     values = {k: v[inside] for k, v in channel_values(fe.plan).items() if k != "gnss_epoch"}
-    tl = build_timeline(t, gyro, accel, epoch_t[inside], values)
+    imu_names = interface(fmu).names("imu_rates")
+    tl = build_timeline(t, gyro, accel, epoch_t[inside], values, imu_names)
     tl.inputs.integer["gnss_epoch"] = tl.inputs.integer.pop("gps_fix")
     run = run_fmu(fmu, params, tl.inputs, outputs=OUTPUTS, start_time=float(tl.inputs.times[0]))
     return CoupledRun(mode, run.t + tl.origin, run.outputs)
