@@ -3,6 +3,7 @@
 #   make test   every test (Rust and Python) and the linters
 #   make fmu    target/fmu/gpsins.fmu
 #   make bench  benchmarks
+#   make mutants  mutation testing of the navigation core (slow, see README)
 
 SHELL := /bin/bash
 VENV := .venv
@@ -11,7 +12,7 @@ STAGE := target/fmu/staging
 FMU := target/fmu/gpsins.fmu
 export PATH := $(HOME)/.cargo/bin:$(PATH)
 
-.PHONY: all venv fmu demo test test-rust test-python lint bench clean
+.PHONY: all venv fmu demo test test-rust test-python lint bench clean mutants
 
 all: fmu
 
@@ -56,3 +57,9 @@ bench: venv fmu
 
 clean:
 	rm -rf target report .cache
+
+# Mutation testing of the navigation core (cargo-mutants, settings in .cargo/mutants.toml,
+# equivalent mutants in mutants/equivalent.md). Hours on two cores: not part of `make test` or CI.
+# MUTANTS_ARGS passes more options, e.g. MUTANTS_ARGS='--file fmu/src/filter/ekf.rs'.
+mutants:
+	cargo mutants --package gpsins -j 2 $(MUTANTS_ARGS)

@@ -211,3 +211,194 @@ pub fn ins_process_noise<const N: usize>(noise: &NoiseModel, q: &mut SVector<f64
         q[BG + i] = qg;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! F against numerical partial derivatives of the navigation equations, written here
+    //! independently from the public Earth-model functions.
+    use super::*;
+    use crate::attitude::{dcm_from_euler, Euler};
+    use crate::earth::ecef::Geodetic;
+    use crate::earth::{earth_rate_ned, transport_rate_ned};
+    use crate::filter::nav_error::nav_error;
+    use crate::ins::NavState;
+    use nalgebra::{Rotation3, UnitQuaternion};
+
+    fn point() -> Linearization {
+        let c_bn = dcm_from_euler(&Euler { roll: 0.2, pitch: -0.1, yaw: 2.0 });
+        Linearization {
+            lat: 0.6,
+            alt: 1200.0,
+            v_ned: Vector3::new(40.0, -30.0, -2.0),
+            c_bn,
+            f_ned: Vector3::new(0.8, 1.5, -9.6),
+        }
+    }
+
+    /// (w_in, w_ie) at latitude, height and velocity.
+    fn rates(lat: f64, h: f64, v: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+        let w_ie = earth_rate_ned(lat);
+        (w_ie + transport_rate_ned(lat, h, v, &Radii::at(lat)), w_ie)
+    }
+
+    /// The velocity rate without the specific force: g - (2 w_ie + w_en) x v.
+    fn accel(lat: f64, h: f64, v: &Vector3<f64>) -> Vector3<f64> {
+        let (w_in, w_ie) = rates(lat, h, v);
+        let g = crate::earth::gravity::normal_gravity(lat, h);
+        Vector3::new(0.0, 0.0, g) - (w_in + w_ie).cross(v)
+    }
+
+    /// d/dt of the position error (NED m) of an estimate moved from the truth by `dr` (NED m)
+    /// and `dv`, both flying their velocity: central difference over 1 s.
+    fn position_error_rate(l: &Linearization, dr: &Vector3<f64>, dv: &Vector3<f64>) -> Vector3<f64> {
+        let fly = |lat: f64, lon: f64, h: f64, v: &Vector3<f64>, t: f64| {
+            let r = Radii::at(lat);
+            let p = Geodetic::new(
+                lat + v.x / (r.meridian + h) * t,
+                lon + v.y / ((r.transverse + h) * lat.cos()) * t,
+                h - v.z * t,
+            );
+            NavState { pos: p, v_ned: *v, q_nb: UnitQuaternion::identity() }
+        };
+        let r = Radii::at(l.lat);
+        let (lat_e, lon_e, h_e) = (
+            l.lat + dr.x / (r.meridian + l.alt),
+            0.3 + dr.y / ((r.transverse + l.alt) * l.lat.cos()),
+            l.alt - dr.z,
+        );
+        let ve = l.v_ned + dv;
+        let at = |t: f64| {
+            nav_error(&fly(lat_e, lon_e, h_e, &ve, t), &fly(l.lat, 0.3, l.alt, &l.v_ned, t))
+                .fixed_rows::<3>(0)
+                .into_owned()
+        };
+        (at(1.0) - at(-1.0)) / 2.0
+    }
+
+    #[test]
+    fn ins_block_matches_numerical_partials_of_the_navigation_equations() {
+        let l = point();
+        let mut f = ErrorDynamics::<CORE>::new(SVector::zeros(), None);
+        let (ba_rate, bg_rate) = (-1.0 / 100.0, -1.0 / 300.0);
+        f.set_ins(&l, ba_rate, bg_rate);
+        let fm = f.dense();
+        let r = Radii::at(l.lat);
+        // A unit NED position error moves latitude and height by these.
+        let to_geo = |dr: &Vector3<f64>| (l.lat + dr.x / (r.meridian + l.alt), l.alt - dr.z);
+        let mut expect = SMatrix::<f64, CORE, CORE>::zeros();
+        for k in 0..3 {
+            let mut e = Vector3::zeros();
+            let (d_r, d_v) = (100.0, 0.1);
+            e[k] = 1.0;
+            // Position and velocity columns by central differences.
+            let (lp, hp) = to_geo(&(e * d_r));
+            let (lm, hm) = to_geo(&(-e * d_r));
+            let w_dr = (rates(lp, hp, &l.v_ned).0 - rates(lm, hm, &l.v_ned).0) / (2.0 * d_r);
+            let a_dr = (accel(lp, hp, &l.v_ned) - accel(lm, hm, &l.v_ned)) / (2.0 * d_r);
+            let (vp, vm) = (l.v_ned + e * d_v, l.v_ned - e * d_v);
+            let w_dv = (rates(l.lat, l.alt, &vp).0 - rates(l.lat, l.alt, &vm).0) / (2.0 * d_v);
+            let a_dv = (accel(l.lat, l.alt, &vp) - accel(l.lat, l.alt, &vm)) / (2.0 * d_v);
+            let p_dr = (position_error_rate(&l, &(e * d_r), &Vector3::zeros())
+                - position_error_rate(&l, &(-e * d_r), &Vector3::zeros()))
+                / (2.0 * d_r);
+            let p_dv = (position_error_rate(&l, &Vector3::zeros(), &(e * d_v))
+                - position_error_rate(&l, &Vector3::zeros(), &(-e * d_v)))
+                / (2.0 * d_v);
+            expect.fixed_view_mut::<3, 1>(POS, POS + k).copy_from(&p_dr);
+            expect.fixed_view_mut::<3, 1>(POS, VEL + k).copy_from(&p_dv);
+            expect.fixed_view_mut::<3, 1>(VEL, POS + k).copy_from(&a_dr);
+            expect.fixed_view_mut::<3, 1>(VEL, VEL + k).copy_from(&a_dv);
+            expect.fixed_view_mut::<3, 1>(ATT, POS + k).copy_from(&w_dr);
+            expect.fixed_view_mut::<3, 1>(ATT, VEL + k).copy_from(&w_dv);
+        }
+        let (w_in, _) = rates(l.lat, l.alt, &l.v_ned);
+        // C_est = (I - [phi x]) C: the specific force error is f x phi... resolved: [f x] phi.
+        expect.fixed_view_mut::<3, 3>(VEL, ATT).copy_from(&skew(&l.f_ned));
+        expect.fixed_view_mut::<3, 3>(VEL, BA).copy_from(&(-l.c_bn));
+        expect.fixed_view_mut::<3, 3>(ATT, ATT).copy_from(&(-skew(&w_in)));
+        expect.fixed_view_mut::<3, 3>(ATT, BG).copy_from(&l.c_bn);
+        for i in 0..3 {
+            expect[(BA + i, BA + i)] = ba_rate;
+            expect[(BG + i, BG + i)] = bg_rate;
+        }
+        // F neglects the change of the radii of curvature with latitude (about e^2 = 0.7 % of the
+        // transport terms) and the latitude gradient of gravity; everything else is exact.
+        let scale = |i: usize, j: usize| -> f64 {
+            match (i / 3, j / 3) {
+                (0, 0) => 1e-2 * l.v_ned.norm() / r.meridian,
+                (1, 0) if i == VEL + 2 => 1e-8 + 1e-2 * fm[(i, j)].abs(),
+                (b, 0) => 1e-2 * fm.fixed_view::<3, 3>(3 * b, 0).abs().max(),
+                _ => 1e-6 * fm[(i, j)].abs() + 1e-15,
+            }
+        };
+        for i in 0..CORE {
+            for j in 0..CORE {
+                assert!(
+                    (fm[(i, j)] - expect[(i, j)]).abs() <= scale(i, j),
+                    "F[{i}, {j}] = {:e}, navigation equations {:e}",
+                    fm[(i, j)],
+                    expect[(i, j)]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn mul_uses_the_tail_and_the_coupling() {
+        let mut diag = SVector::<f64, 18>::zeros();
+        diag[15] = -0.5;
+        diag[17] = -0.25;
+        let mut f = ErrorDynamics::<18>::new(diag, Some((15, 16, 3.0)));
+        f.set_ins(&point(), -0.01, -0.02);
+        let dense = f.dense();
+        assert_eq!(dense.fixed_view::<CORE, CORE>(0, 0), f.core);
+        assert_eq!(
+            (dense[(15, 15)], dense[(15, 16)], dense[(16, 16)], dense[(17, 17)]),
+            (-0.5, 3.0, 0.0, -0.25)
+        );
+        assert_eq!(dense.fixed_view::<3, 18>(15, 0).iter().filter(|v| **v != 0.0).count(), 3);
+        let m = SMatrix::<f64, 18, 18>::from_fn(|i, j| (i as f64 - j as f64 * 0.5).sin());
+        assert!((f.mul(&m) - dense * m).norm() < 1e-12);
+    }
+
+    #[test]
+    fn process_noise_of_every_ins_state() {
+        let noise =
+            NoiseModel { accel_psd: 1e-4, gyro_psd: 1e-8, accel_bias: (0.01, 100.0), gyro_bias: (1e-5, 0.0) };
+        let mut q = SVector::<f64, 16>::from_element(7.0);
+        ins_process_noise(&noise, &mut q);
+        for i in 0..3 {
+            assert_eq!(
+                [q[POS + i], q[VEL + i], q[ATT + i], q[BA + i], q[BG + i]],
+                [0.0, 1e-4, 1e-8, 2e-6, 0.0]
+            );
+        }
+        assert_eq!(q[15], 7.0, "states beyond the INS block are the caller's");
+    }
+
+    #[test]
+    fn linearization_sums_field_by_field() {
+        let mut s = Linearization::zero();
+        s.add_scaled(&point(), 2.0);
+        let p = point();
+        assert_eq!(
+            (s.lat, s.alt, s.v_ned, s.c_bn, s.f_ned),
+            (2.0 * p.lat, 2.0 * p.alt, 2.0 * p.v_ned, 2.0 * p.c_bn, 2.0 * p.f_ned)
+        );
+        let n = NavState {
+            pos: Geodetic::new(0.1, 0.2, 3.0),
+            v_ned: Vector3::x(),
+            q_nb: UnitQuaternion::from_rotation_matrix(&Rotation3::identity()),
+        };
+        let k = crate::ins::StepKinematics {
+            f_ned: Vector3::y(),
+            omega_ib_b: Vector3::z(),
+            c_bn: p.c_bn,
+            dt: 0.01,
+        };
+        assert_eq!(
+            Linearization::at(&n, &k),
+            Linearization { lat: 0.1, alt: 3.0, v_ned: Vector3::x(), c_bn: p.c_bn, f_ned: Vector3::y() }
+        );
+    }
+}

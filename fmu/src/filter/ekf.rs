@@ -229,4 +229,141 @@ mod tests {
         assert!((e.p[(15, 16)] - t * pd).abs() < 1e-12);
         assert!((e.p[(16, 16)] - (1.0 + q[16] * t)).abs() < 1e-12);
     }
+
+    #[test]
+    fn gate_accepts_at_the_threshold_and_zero_disables_it() {
+        // s = 3 + 1 = 4, nu = 6: exactly 3 sigma.
+        let obs = ScalarObs { z: 6.0, h: SVector::from([1.0, 0.0]), r: 1.0 };
+        let mut f = Ekf::<2>::new(&SVector::from([3.0, 1.0]));
+        assert_eq!(f.update(&obs, 3.0), UpdateOutcome::Accepted(3.0));
+        let mut f = Ekf::<2>::new(&SVector::from([3.0, 1.0]));
+        assert_eq!(f.update(&obs, 2.999), UpdateOutcome::Gated(3.0));
+        assert_eq!(f.update(&ScalarObs { z: -6.0, ..obs }, 2.999), UpdateOutcome::Gated(-3.0));
+        assert!(matches!(f.update(&ScalarObs { z: 600.0, ..obs }, 0.0), UpdateOutcome::Accepted(_)));
+        // The innovation is measured against the current estimate: z - h x.
+        let mut f = Ekf::<2>::new(&SVector::from([3.0, 1.0]));
+        f.x[0] = 5.0;
+        assert_eq!(f.update(&ScalarObs { z: 7.0, ..obs }, 1.5), UpdateOutcome::Accepted(1.0));
+        assert!((f.x[0] - 6.5).abs() < 1e-15, "x += k nu with k = 3/4: {}", f.x[0]);
+    }
+
+    #[test]
+    fn invalid_measurements_are_refused_and_leave_the_filter_untouched() {
+        let f0 = Ekf::<2>::new(&SVector::from([3.0, 1.0]));
+        let obs = ScalarObs { z: 1.0, h: SVector::from([1.0, 0.0]), r: 1.0 };
+        for bad in [
+            ScalarObs { r: -0.5, ..obs },          // s = 2.5 > 0 but a negative variance
+            ScalarObs { r: f64::INFINITY, ..obs }, // s infinite
+            ScalarObs { h: SVector::from([0.0, 0.0]), r: 0.0, ..obs }, // s = 0
+            ScalarObs { z: f64::INFINITY, ..obs },
+        ] {
+            let mut f = f0.clone();
+            assert_eq!(f.update(&bad, 0.0), UpdateOutcome::Invalid, "{bad:?}");
+            assert_eq!(f, f0);
+        }
+        // A perfect measurement (r = 0) is valid.
+        let mut f = f0.clone();
+        assert_eq!(f.update(&ScalarObs { r: 0.0, ..obs }, 0.0), UpdateOutcome::Accepted(1.0 / 3f64.sqrt()));
+        assert_eq!(f.p[(0, 0)], 0.0);
+    }
+
+    #[test]
+    fn a_perfect_measurement_never_leaves_a_negative_variance() {
+        // With r = 0 the measured variance falls to zero; rounding would leave some of these a
+        // few 1e-17 below it without the clamp.
+        for k in 1..200 {
+            let a = 0.1 + k as f64 * 0.0137;
+            let mut f = Ekf::<2>::new(&SVector::from([a, 2.0 * a]));
+            f.p[(0, 1)] = 0.3 * a;
+            f.p[(1, 0)] = 0.3 * a;
+            f.update(&ScalarObs { z: 0.0, h: SVector::from([1.0, 0.0]), r: 0.0 }, 0.0);
+            assert!(f.p[(0, 0)] >= 0.0 && f.p[(0, 0)] < 1e-15, "{a}: {}", f.p[(0, 0)]);
+        }
+    }
+
+    #[test]
+    fn propagation_over_no_time_or_a_negative_one_does_nothing() {
+        let mut core = ErrorDynamics::<16>::new(SVector::from_element(-0.1), None);
+        core.core[(0, 3)] = 1.0;
+        let q = SVector::<f64, 16>::from_element(0.5);
+        let mut f = Ekf::<16>::new(&SVector::from_element(2.0));
+        f.x[3] = 1.0;
+        let f0 = f.clone();
+        for t in [0.0, -1.0, f64::NAN] {
+            f.propagate(&core, &q, t);
+            assert_eq!(f, f0, "t = {t}");
+        }
+        f.propagate(&core, &q, 1.0);
+        assert!(
+            (f.x[0] - 1.0).abs() < 1e-15
+                && (f.p[(15, 15)] - (2.0 * (-0.2f64).exp() + 0.25 * (1.0 + (-0.2f64).exp()))).abs() < 1e-14
+        );
+    }
+
+    #[test]
+    fn propagation_keeps_p_exactly_symmetric_and_clamps_a_negative_variance() {
+        let mut dynf = ErrorDynamics::<18>::new(SVector::from_element(-0.01), Some((15, 16, 1.0)));
+        for i in 0..9 {
+            for j in 0..15 {
+                dynf.core[(i, j)] = ((i * 7 + j * 3) % 5) as f64 * 0.01 - 0.02;
+            }
+        }
+        let mut f = Ekf::<18>::new(&SVector::from_fn(|i, _| 1.0 + i as f64));
+        for i in 0..18 {
+            for j in 0..i {
+                let c = 0.1 / (1 + i + j) as f64;
+                f.p[(i, j)] = c;
+                f.p[(j, i)] = c;
+            }
+        }
+        f.propagate(&dynf, &SVector::from_element(0.01), 0.7);
+        assert_eq!(f.p, f.p.transpose());
+        // A negative variance (e.g. set by hand) comes out at zero.
+        let mut g = Ekf::<16>::new(&SVector::from_fn(|i, _| if i == 0 { -1.0 } else { 1.0 }));
+        g.propagate(&ErrorDynamics::new(SVector::zeros(), None), &SVector::zeros(), 1.0);
+        assert_eq!(g.p[(0, 0)], 0.0);
+        assert_eq!(g.sd(1), 1.0);
+    }
+
+    #[test]
+    fn first_order_gauss_markov_reaches_its_stationary_variance() {
+        // P -> phi^2 (P + Q/2) + Q/2, phi = exp(-x), Q = 2 sd^2 x, x = t / tau: the fixed point is
+        // sd^2 x coth(x), sd^2 (1 + x^2 / 3) to second order.
+        let (sd, tau, t) = (0.3, 50.0, 0.5);
+        let (rate, psd) = super::super::dynamics::gauss_markov(sd, tau);
+        assert_eq!((rate, psd), (-1.0 / tau, 2.0 * sd * sd / tau));
+        assert_eq!(super::super::dynamics::gauss_markov(sd, 0.0), (0.0, 0.0));
+        let mut diag = SVector::<f64, 16>::zeros();
+        diag[15] = rate;
+        let dynf = ErrorDynamics::<16>::new(diag, None);
+        let mut q = SVector::<f64, 16>::zeros();
+        q[15] = psd;
+        let mut f = Ekf::<16>::new(&SVector::from_element(0.0));
+        for _ in 0..3000 {
+            f.propagate(&dynf, &q, t);
+        }
+        let x = t / tau;
+        let stationary = sd * sd * x / x.tanh();
+        assert!((f.p[(15, 15)] - stationary).abs() < 1e-12, "{} vs {stationary}", f.p[(15, 15)]);
+        assert!((f.sd(15) - stationary.sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn reset_inflate_and_finiteness() {
+        let mut f = Ekf::<3>::new(&SVector::from([1.0, 2.0, 3.0]));
+        f.p[(0, 1)] = 0.5;
+        f.p[(1, 0)] = 0.5;
+        f.inflate(1, 0.25);
+        f.inflate(1, -1.0);
+        f.inflate(1, f64::NAN);
+        assert_eq!((f.p[(1, 1)], f.p[(0, 1)]), (2.25, 0.5));
+        f.reset_state(1, 7.0, 4.0);
+        assert_eq!((f.x[1], f.p[(1, 1)], f.p[(0, 1)], f.p[(1, 0)], f.p[(0, 0)]), (7.0, 4.0, 0.0, 0.0, 1.0));
+        assert!(f.is_finite());
+        f.p[(2, 2)] = f64::NAN;
+        assert!(!f.is_finite());
+        f.p[(2, 2)] = 1.0;
+        f.x[0] = f64::INFINITY;
+        assert!(!f.is_finite());
+    }
 }

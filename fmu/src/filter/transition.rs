@@ -231,4 +231,30 @@ mod tests {
         let x = SVector::<f64, 18>::from_fn(|i, _| (i as f64 - 7.0) * 0.3);
         assert!((propagate_state(&f, &x, t) - dense_phi * x).norm() < 1e-13 * x.norm());
     }
+
+    #[test]
+    fn coupling_with_equal_or_close_rates_is_exact() {
+        // dx_r = a x_r + k x_c, dx_c = a x_c: Phi_rc = k t exp(a t); the general formula takes over
+        // once the rates differ.
+        for (ar, ac) in [(-0.3, -0.3), (-0.3, -0.3 + 1e-8), (-0.3, -0.1), (0.0, 0.0)] {
+            let mut diag = SVector::<f64, 17>::zeros();
+            diag[15] = ar;
+            diag[16] = ac;
+            let f = ErrorDynamics::<17>::new(diag, Some((15, 16, 2.0)));
+            for t in [0.1, 3.0] {
+                let exact = expm(&f.dense(), t);
+                let mut e = SVector::<f64, 17>::zeros();
+                e[16] = 1.0;
+                let col = Transition::of(&f, t).apply(&e);
+                assert!(
+                    (col[15] - exact[(15, 16)]).abs() < 1e-12,
+                    "{ar} {ac} t={t}: {} vs {}",
+                    col[15],
+                    exact[(15, 16)]
+                );
+                assert!((col[16] - exact[(16, 16)]).abs() < 1e-14);
+                assert!((propagate_state(&f, &e, t) - col).norm() < 1e-15);
+            }
+        }
+    }
 }

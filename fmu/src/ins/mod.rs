@@ -1,6 +1,8 @@
 //! Strapdown inertial navigation in the local-level NED frame, driven by angular and velocity
 //! increments.
 
+#[cfg(test)]
+mod motion_tests;
 mod state;
 mod strapdown;
 

@@ -258,39 +258,4 @@ mod tests {
         assert!(s.pos.lat.abs() * rn < 0.5 && (s.pos.alt - alt).abs() < 0.5);
         assert!((s.v_ned - Vector3::new(0.0, v, 0.0)).norm() < 1e-3);
     }
-
-    #[test]
-    fn coning_motion_attitude_is_exact_to_high_order() {
-        // Classical coning: the body axis precesses; compare the integrated attitude with the
-        // analytic one (inertial frame at rest, Earth rate excluded by using the frame math only).
-        let (a, w, dt) = (0.02f64, 2.0 * std::f64::consts::PI * 2.0, 0.01);
-        let truth = |t: f64| quat_from_rotvec(&Vector3::new(0.0, a * (w * t).cos(), a * (w * t).sin()));
-        // Exact angular increment between truth samples via the relative rotation is not an
-        // increment of rate; integrate the true body rate finely instead.
-        let rate = |t: f64| {
-            let h = 1e-6;
-            let q0 = truth(t - h);
-            let q1 = truth(t + h);
-            crate::attitude::rotvec_from_quat(&(q0.inverse() * q1)) / (2.0 * h)
-        };
-        let integrate = |coning: bool| {
-            let mut q = truth(0.0);
-            let mut prev: Option<Vector3<f64>> = None;
-            let n = 1000;
-            for k in 0..n {
-                let t0 = k as f64 * dt;
-                let sub = 50;
-                let mut dth = Vector3::zeros();
-                for j in 0..sub {
-                    dth += rate(t0 + (j as f64 + 0.5) * dt / sub as f64) * (dt / sub as f64);
-                }
-                let pth = if coning { prev.unwrap_or_else(Vector3::zeros) } else { Vector3::zeros() };
-                q *= quat_from_rotvec(&(dth + pth.cross(&dth) / 12.0));
-                prev = Some(dth);
-            }
-            crate::attitude::rotvec_from_quat(&(truth(n as f64 * dt).inverse() * q)).norm()
-        };
-        let (with, without) = (integrate(true), integrate(false));
-        assert!(with < without / 20.0, "coning drift {with} vs uncorrected {without}");
-    }
 }

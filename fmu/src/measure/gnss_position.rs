@@ -49,30 +49,60 @@ impl<const N: usize> Measurement<N> for GnssPosition {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::measure::testing::{check_h, context};
+    use crate::measure::testing::{check_h, context, long_arm_context};
+
+    /// The true antenna position of `ctx`.
+    fn antenna(ctx: &NavContext) -> Geodetic {
+        let arm = ctx.state.q_nb * ctx.lever_arm;
+        let p = ctx.state.pos;
+        let r = Radii::at(p.lat);
+        Geodetic::new(
+            p.lat + arm.x / (r.meridian + p.alt),
+            p.lon + arm.y / ((r.transverse + p.alt) * p.lat.cos()),
+            p.alt - arm.z,
+        )
+    }
+
+    /// The measurement with its true NED bias raised by `e` along bias state `j`.
+    fn raise(m: &GnssPosition, j: usize, e: f64) -> Option<GnssPosition> {
+        let k = j.checked_sub(m.bias_states?).filter(|k| *k < 3)?;
+        let mut d = Vector3::zeros();
+        d[k] = e;
+        let (p, r) = (m.pos, Radii::at(m.pos.lat));
+        let pos = Geodetic::new(
+            p.lat + d.x / (r.meridian + p.alt),
+            p.lon + d.y / ((r.transverse + p.alt) * p.lat.cos()),
+            p.alt - d.z,
+        );
+        Some(GnssPosition { pos, ..*m })
+    }
 
     #[test]
     fn h_matches_finite_differences_and_residual_is_zero_at_truth() {
         let ctx = context();
-        let arm = ctx.state.q_nb * ctx.lever_arm;
-        let r = Radii::at(ctx.state.pos.lat);
-        let p = ctx.state.pos;
-        // The true antenna position.
-        let ant = Geodetic::new(
-            p.lat + arm.x / (r.meridian + p.alt),
-            p.lon + arm.y / ((r.transverse + p.alt) * p.lat.cos()),
-            p.alt - arm.z,
-        );
         let m = GnssPosition {
-            pos: ant,
+            pos: antenna(&ctx),
             cov_ned: Matrix3::from_diagonal(&Vector3::new(4.0, 4.0, 9.0)),
             bias_states: Some(15),
         };
         let mut out = ObsList::<18>::new();
         m.observe(&ctx, &mut out);
         assert!(out.iter().all(|o| o.z.abs() < 1e-6));
-        check_h::<18>(&m, &ctx, 1e-3);
+        check_h::<18, _>(&m, &ctx, 1e-3, &raise);
         // The whitened bias columns are -1/sigma.
         assert!((out.iter().next().unwrap().h[15] + 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn every_column_matches_finite_differences_with_and_without_bias_states() {
+        for ctx in [context(), long_arm_context()] {
+            // A correlated covariance, so that the whitening mixes the rows.
+            let cov = Matrix3::new(4.0, 1.0, -0.5, 1.0, 3.0, 0.8, -0.5, 0.8, 9.0);
+            for bias_states in [None, Some(15)] {
+                let m = GnssPosition { pos: antenna(&ctx), cov_ned: cov, bias_states };
+                // Without bias states `raise` is None for every column beyond 15: H must be 0.
+                check_h::<18, _>(&m, &ctx, 1e-3, &raise);
+            }
+        }
     }
 }

@@ -47,16 +47,18 @@ impl<const N: usize> Measurement<N> for GnssVelocity {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::measure::testing::{check_h, context};
+    use crate::measure::testing::{check_h, context, long_arm_context, no_bias};
 
     #[test]
     fn h_matches_finite_differences() {
-        let ctx = context();
-        let (_, v_ant) = antenna_velocity(&ctx);
-        let m = GnssVelocity { v_ned: v_ant, cov_ned: Matrix3::identity() * 0.01 };
-        let mut out = ObsList::<18>::new();
-        m.observe(&ctx, &mut out);
-        assert!(out.iter().all(|o| o.z.abs() < 1e-9));
-        check_h::<18>(&m, &ctx, 1e-5);
+        for ctx in [context(), long_arm_context()] {
+            let (_, v_ant) = antenna_velocity(&ctx);
+            let cov = Matrix3::new(0.01, 0.002, 0.0, 0.002, 0.02, -0.001, 0.0, -0.001, 0.04);
+            let m = GnssVelocity { v_ned: v_ant, cov_ned: cov };
+            let mut out = ObsList::<18>::new();
+            m.observe(&ctx, &mut out);
+            assert!(out.iter().all(|o| o.z.abs() < 1e-9));
+            check_h::<18, _>(&m, &ctx, 1e-5, &no_bias);
+        }
     }
 }

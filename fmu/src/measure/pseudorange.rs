@@ -52,7 +52,13 @@ impl<const N: usize> Measurement<N> for Pseudorange {
 mod tests {
     use super::*;
     use crate::filter::layout::TIGHT_N;
-    use crate::measure::testing::{check_h, context};
+    use crate::measure::testing::{check_h, context, long_arm_context};
+
+    /// Clock bias and the channel's bias raise the measured range.
+    fn raise(m: &Pseudorange, j: usize, e: f64) -> Option<Pseudorange> {
+        (j == CLOCK_BIAS || j == PR_BIAS + m.channel)
+            .then_some(Pseudorange { sat: SatObs { pr: m.sat.pr + e, ..m.sat }, ..*m })
+    }
 
     fn satellite(ctx: &NavContext) -> SatObs {
         let (r, _) = antenna_ecef(ctx);
@@ -73,7 +79,10 @@ mod tests {
         let o = out.iter().next().unwrap();
         assert!((o.z + 1234.5).abs() < 1e-6, "z = -(clock) when the INS is exact");
         assert_eq!((o.h[CLOCK_BIAS], o.h[PR_BIAS + 4], o.h[PR_BIAS + 3]), (-1.0, -1.0, 0.0));
-        check_h::<TIGHT_N>(&m, &ctx, 1e-4);
+        check_h::<TIGHT_N, _>(&m, &ctx, 1e-4, &raise);
+        for channel in [0, 11] {
+            check_h::<TIGHT_N, _>(&Pseudorange { channel, ..m }, &long_arm_context(), 1e-4, &raise);
+        }
     }
 
     #[test]

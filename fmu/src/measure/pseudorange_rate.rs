@@ -64,11 +64,22 @@ impl<const N: usize> Measurement<N> for PseudorangeRate {
 mod tests {
     use super::*;
     use crate::filter::layout::{POS, TIGHT_N};
-    use crate::measure::testing::{check_h_neglecting, context};
+    use crate::measure::testing::{check_h_neglecting, context, long_arm_context, Raise};
+
+    /// Clock drift raises the measured rate.
+    fn raise(m: &PseudorangeRate, j: usize, e: f64) -> Option<PseudorangeRate> {
+        (j == CLOCK_DRIFT).then_some(PseudorangeRate { sat: SatObs { prr: m.sat.prr + e, ..m.sat }, ..*m })
+    }
 
     #[test]
     fn h_matches_finite_differences_and_drift_enters_with_minus_one() {
-        let ctx = context();
+        for ctx in [context(), long_arm_context()] {
+            check_at(&ctx, &raise);
+        }
+    }
+
+    fn check_at(ctx: &NavContext, raise: Raise<PseudorangeRate>) {
+        let ctx = *ctx;
         let (r, _) = antenna_ecef(&ctx);
         let up = ned_to_ecef_matrix(ctx.state.pos.lat, ctx.state.pos.lon)
             * Vector3::new(-0.6, 0.2, -0.7).normalize();
@@ -88,6 +99,12 @@ mod tests {
         assert!((o.z + 2.5).abs() < 1e-9);
         assert_eq!(o.h[CLOCK_DRIFT], -1.0);
         // The position columns are neglected (see observe): check that they are below 2e-4 per m.
-        check_h_neglecting::<TIGHT_N>(&m, &ctx, 1e-4, &[(POS, 2e-4), (POS + 1, 2e-4), (POS + 2, 2e-4)]);
+        check_h_neglecting::<TIGHT_N, _>(
+            &m,
+            &ctx,
+            1e-4,
+            &[(POS, 2e-4), (POS + 1, 2e-4), (POS + 2, 2e-4)],
+            raise,
+        );
     }
 }

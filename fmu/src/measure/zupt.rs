@@ -53,12 +53,12 @@ impl<const N: usize> Measurement<N> for ZeroRate {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::measure::testing::{check_h, context};
+    use crate::measure::testing::{check_h, context, no_bias};
 
     #[test]
     fn zupt_and_zaru_rows_match_finite_differences() {
         let ctx = context();
-        check_h::<18>(&ZeroVelocity { sd: 0.01 }, &ctx, 1e-6);
-        check_h::<18>(&ZeroRate { sd: 1e-4 }, &ctx, 1e-6);
+        check_h::<18, _>(&ZeroVelocity { sd: 0.01 }, &ctx, 1e-6, &no_bias);
+        check_h::<18, _>(&ZeroRate { sd: 1e-4 }, &ctx, 1e-6, &no_bias);
     }
 }

@@ -1,0 +1,178 @@
+//! Coning and sculling through the real [`Strapdown::step`], on the classic analytic motions.
+//!
+//! A body at a fixed point on the Earth moves with a known attitude C_b^n(t) and NED
+//! acceleration; the IMU increments are the exact integrals of its body rate and specific force
+//! (Gauss-Legendre quadrature), so every error left is the algorithm's.
+//!
+//! First-order error of an increment algorithm over one step of length h, delta = Omega h
+//! (Savage 1998, ch. 7; Titterton & Weston 2004, sec. 11.2):
+//! - Coning (attitude quaternion (cos a/2, 0, sin a/2 cos Wt, sin a/2 sin Wt)): the rotation
+//!   vector of the step is dtheta + beta, beta = 1/2 int(alpha x omega) along the cone axis with
+//!   beta = sin^2 a (delta - sin delta) / 2. The two-sample term dtheta_{k-1} x dtheta_k / 12
+//!   supplies sin^2 a sin^2(delta/2) sin delta / 3 (consecutive chords of the circle the rate
+//!   traces). Without it the attitude drifts about the cone axis by beta per step; with it by the
+//!   difference, sin^2 a delta^5 / 60 to leading order.
+//! - Sculling (yaw angle t0 sin Wt, in-phase specific force A sin Wt along body x): the
+//!   velocity increment misses 1/2 int(alpha x f + dv x omega) along body y, mean
+//!   t0 A (h - sin(delta)/W) / 2 per step; the two-sample term supplies
+//!   t0 A sin^2(delta/2) sin(delta) / (3 W). The east velocity drifts by the difference.
+//!   The oscillation is about the vertical so that gravity, along the axis, takes no part
+//!   (about a horizontal axis it adds a second-order error g t0^2 W^2 h^2 / 12 of its own).
+
+use super::{ImuIncrement, NavState, Strapdown};
+use crate::earth::{earth_rate_ned, gravity_ned, transport_rate_ned, Geodetic, GravityModel, Radii};
+use crate::filter::nav_error::nav_error;
+use nalgebra::{UnitQuaternion, Vector3};
+use std::f64::consts::PI;
+
+const DT: f64 = 0.01;
+const STEPS: usize = 6000;
+const MODEL: GravityModel = GravityModel::Normal;
+
+/// A prescribed motion at the fixed point `POS`: attitude and body rate w.r.t. NED, and the NED
+/// velocity and acceleration, at time t.
+trait Motion {
+    fn attitude(&self, t: f64) -> (UnitQuaternion<f64>, Vector3<f64>);
+    fn velocity(&self, t: f64) -> (Vector3<f64>, Vector3<f64>);
+}
+
+fn pos() -> Geodetic {
+    Geodetic::new(0.6, 0.2, 500.0)
+}
+
+/// Body rate w.r.t. inertial space and specific force, body axes, at t.
+fn imu_rates(m: &impl Motion, t: f64) -> (Vector3<f64>, Vector3<f64>) {
+    let p = pos();
+    let (q, w_nb) = m.attitude(t);
+    let (v, a) = m.velocity(t);
+    let w_ie = earth_rate_ned(p.lat);
+    let w_en = transport_rate_ned(p.lat, p.alt, &v, &Radii::at(p.lat));
+    let c_nb = q.inverse();
+    let f_n = a + (2.0 * w_ie + w_en).cross(&v) - gravity_ned(MODEL, &p);
+    (w_nb + c_nb * (w_ie + w_en), c_nb * f_n)
+}
+
+/// Exact increments over [t, t + DT]: three-point Gauss-Legendre on 8 sub-intervals.
+fn increment(m: &impl Motion, t: f64) -> ImuIncrement {
+    let (mut dth, mut dv) = (Vector3::zeros(), Vector3::zeros());
+    let sub = DT / 8.0;
+    let nodes = [(-(0.6f64.sqrt()), 5.0 / 9.0), (0.0, 8.0 / 9.0), (0.6f64.sqrt(), 5.0 / 9.0)];
+    for i in 0..8 {
+        let mid = t + (i as f64 + 0.5) * sub;
+        for (x, w) in nodes {
+            let (g, f) = imu_rates(m, mid + 0.5 * sub * x);
+            dth += g * (0.5 * sub * w);
+            dv += f * (0.5 * sub * w);
+        }
+    }
+    ImuIncrement { dtheta: dth, dvel: dv, dt: DT }
+}
+
+fn truth(m: &impl Motion, t: f64) -> NavState {
+    NavState { pos: pos(), v_ned: m.velocity(t).0, q_nb: m.attitude(t).0 }
+}
+
+/// The navigation error (nav_error layout: position, velocity, attitude) after STEPS steps.
+fn fly(m: &impl Motion) -> nalgebra::SVector<f64, 9> {
+    let mut ins = Strapdown::new(truth(m, 0.0), MODEL);
+    for k in 0..STEPS {
+        ins.step(&increment(m, k as f64 * DT));
+    }
+    nav_error(&ins.state, &truth(m, STEPS as f64 * DT))
+}
+
+/// Classic coning: the body x axis sweeps a cone of half-angle `a` at `w` rad/s.
+struct Coning {
+    a: f64,
+    w: f64,
+}
+
+impl Motion for Coning {
+    fn attitude(&self, t: f64) -> (UnitQuaternion<f64>, Vector3<f64>) {
+        let (s, c) = (0.5 * self.a).sin_cos();
+        let (sw, cw) = (self.w * t).sin_cos();
+        let q = UnitQuaternion::new_normalize(nalgebra::Quaternion::new(c, 0.0, s * cw, s * sw));
+        // omega = 2 q^-1 dq/dt.
+        let k = self.w * self.a.sin();
+        (q, Vector3::new(-2.0 * self.w * s * s, -k * sw, k * cw))
+    }
+    fn velocity(&self, _t: f64) -> (Vector3<f64>, Vector3<f64>) {
+        (Vector3::zeros(), Vector3::zeros())
+    }
+}
+
+/// Sculling: yaw oscillation `t0 sin wt` with an in-phase north acceleration `acc sin wt`.
+struct Sculling {
+    t0: f64,
+    acc: f64,
+    w: f64,
+}
+
+impl Motion for Sculling {
+    fn attitude(&self, t: f64) -> (UnitQuaternion<f64>, Vector3<f64>) {
+        let (sw, cw) = (self.w * t).sin_cos();
+        let q = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), self.t0 * sw);
+        (q, Vector3::new(0.0, 0.0, self.t0 * self.w * cw))
+    }
+    fn velocity(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
+        let (sw, cw) = (self.w * t).sin_cos();
+        (Vector3::new(-self.acc / self.w * cw, 0.0, 0.0), Vector3::new(self.acc * sw, 0.0, 0.0))
+    }
+}
+
+/// (uncorrected, two-sample residual) coning drift per step about the cone axis (rad).
+fn coning_per_step(a: f64, d: f64) -> (f64, f64) {
+    let s2 = a.sin().powi(2);
+    let exact = 0.5 * s2 * (d - d.sin());
+    (exact, exact - s2 * (0.5 * d).sin().powi(2) * d.sin() / 3.0)
+}
+
+#[test]
+fn coning_drift_is_removed_by_the_two_sample_term() {
+    let (a, w) = (0.02, 2.0 * PI * 4.0);
+    let m = Coning { a, w };
+    let err = fly(&m).fixed_rows::<3>(6).into_owned();
+    let (without, residual) = coning_per_step(a, w * DT);
+    // The drift is about the body x axis, whose mean direction over the cone is cos(a) x_ned.
+    let n = STEPS as f64 * a.cos();
+    let (without, residual) = (without * n, residual * n);
+    eprintln!("coning: attitude error {err:?}, closed form {residual:e} (uncorrected {without:e})");
+    assert!(residual < without / 50.0, "the closed forms: the correction removes most of it");
+    // The two-sample algorithm leaves its own residual, on the axis, and nothing else.
+    assert!((err.x - residual).abs() < 0.1 * residual, "drift {} vs closed form {residual}", err.x);
+    assert!(err.fixed_rows::<2>(1).norm() < 0.1 * residual, "off-axis {err:?}");
+}
+
+#[test]
+fn sculling_error_is_removed_by_the_two_sample_term() {
+    let (t0, acc, w) = (0.02, 5.0, 2.0 * PI * 4.0);
+    let m = Sculling { t0, acc, w };
+    let err = fly(&m);
+    let amp = t0 * acc;
+    let d = w * DT;
+    let without = 0.5 * amp * (1.0 - d.sin() / d);
+    let residual = without - amp * (0.5 * d).sin().powi(2) * d.sin() / (3.0 * d);
+    let (without, residual) = (without * STEPS as f64 * DT, residual * STEPS as f64 * DT);
+    let v = [err[3], err[4], err[5]];
+    eprintln!("sculling: velocity error {v:?}, closed form -{residual:e} (uncorrected -{without:e})");
+    assert!(residual < without / 50.0);
+    // The east velocity falls short by the residual rectification.
+    assert!((v[1] + residual).abs() < 0.15 * residual, "east {} vs closed form -{residual}", v[1]);
+    assert!(v[0].hypot(v[2]) < 0.15 * residual, "north and down {v:?}");
+}
+
+#[test]
+fn increments_reproduce_the_prescribed_attitude() {
+    // The test's own truth: composing many exact sub-increments gives back the coning attitude.
+    let m = Coning { a: 0.02, w: 2.0 * PI * 4.0 };
+    let mut q = m.attitude(0.0).0;
+    let n = 2000;
+    for k in 0..n {
+        let t = k as f64 * DT / n as f64 * 25.0;
+        let h = DT / n as f64 * 25.0;
+        let (_, w_nb) = m.attitude(t + 0.5 * h);
+        q *= crate::attitude::quat_from_rotvec(&(w_nb * h));
+    }
+    let back = m.attitude(25.0 * DT).0;
+    assert!(q.angle_to(&back) < 1e-8, "{}", q.angle_to(&back));
+}
