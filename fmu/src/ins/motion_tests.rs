@@ -52,10 +52,10 @@ fn imu_rates(m: &impl Motion, t: f64) -> (Vector3<f64>, Vector3<f64>) {
     (w_nb + c_nb * (w_ie + w_en), c_nb * f_n)
 }
 
-/// Exact increments over [t, t + DT]: three-point Gauss-Legendre on 8 sub-intervals.
-fn increment(m: &impl Motion, t: f64) -> ImuIncrement {
+/// Exact increments over [t, t + dt]: three-point Gauss-Legendre on 8 sub-intervals.
+fn increment(m: &impl Motion, t: f64, dt: f64) -> ImuIncrement {
     let (mut dth, mut dv) = (Vector3::zeros(), Vector3::zeros());
-    let sub = DT / 8.0;
+    let sub = dt / 8.0;
     let nodes = [(-(0.6f64.sqrt()), 5.0 / 9.0), (0.0, 8.0 / 9.0), (0.6f64.sqrt(), 5.0 / 9.0)];
     for i in 0..8 {
         let mid = t + (i as f64 + 0.5) * sub;
@@ -65,7 +65,7 @@ fn increment(m: &impl Motion, t: f64) -> ImuIncrement {
             dv += f * (0.5 * sub * w);
         }
     }
-    ImuIncrement { dtheta: dth, dvel: dv, dt: DT }
+    ImuIncrement { dtheta: dth, dvel: dv, dt }
 }
 
 fn truth(m: &impl Motion, t: f64) -> NavState {
@@ -74,11 +74,19 @@ fn truth(m: &impl Motion, t: f64) -> NavState {
 
 /// The navigation error (nav_error layout: position, velocity, attitude) after STEPS steps.
 fn fly(m: &impl Motion) -> nalgebra::SVector<f64, 9> {
+    fly_steps(m, &[DT])
+}
+
+/// As [`fly`], with step lengths cycling through `pattern`, for STEPS steps.
+fn fly_steps(m: &impl Motion, pattern: &[f64]) -> nalgebra::SVector<f64, 9> {
     let mut ins = Strapdown::new(truth(m, 0.0), MODEL);
+    let mut t = 0.0;
     for k in 0..STEPS {
-        ins.step(&increment(m, k as f64 * DT));
+        let dt = pattern[k % pattern.len()];
+        ins.step(&increment(m, t, dt));
+        t += dt;
     }
-    nav_error(&ins.state, &truth(m, STEPS as f64 * DT))
+    nav_error(&ins.state, &truth(m, t))
 }
 
 /// Classic coning: the body x axis sweeps a cone of half-angle `a` at `w` rad/s.
@@ -175,4 +183,21 @@ fn increments_reproduce_the_prescribed_attitude() {
     }
     let back = m.attitude(25.0 * DT).0;
     assert!(q.angle_to(&back) < 1e-8, "{}", q.angle_to(&back));
+}
+
+#[test]
+fn coning_with_alternating_steps_rescales_the_previous_increment() {
+    // Steps of h and h/2 in turn. The previous increment rescaled to the current length stands
+    // for an interval whose midpoint is (h_prev + h) / 2 before the current one's instead of h:
+    // to leading order the correction of a long step is 3/4 of what it needs and that of a short
+    // step 3/2, leaving (1 + 1/8 - 3/4 - 3/16) / (1 + 1/8) = 1/6 of the uncorrected drift (1/3
+    // without the rescaling).
+    let (a, w) = (0.02, 2.0 * PI * 4.0);
+    let m = Coning { a, w };
+    let err = fly_steps(&m, &[DT, DT / 2.0]).fixed_rows::<3>(6).into_owned();
+    let pairs = (STEPS / 2) as f64 * a.cos();
+    let without = (coning_per_step(a, w * DT).0 + coning_per_step(a, w * DT / 2.0).0) * pairs;
+    let fraction = err.x / without;
+    eprintln!("alternating steps: drift {:e}, {fraction} of the uncorrected {without:e}", err.x);
+    assert!((fraction - 1.0 / 6.0).abs() < 0.03, "{fraction}");
 }

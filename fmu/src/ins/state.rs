@@ -45,3 +45,39 @@ impl ImuIncrement {
         [a.x, a.y, a.z, v.x, v.y, v.z, self.dt].iter().all(|x| x.is_finite())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn increments_from_rates_and_finiteness() {
+        let inc = ImuIncrement::from_rates(Vector3::new(1.0, 2.0, 3.0), Vector3::new(-4.0, 5.0, 6.0), 0.5);
+        assert_eq!(inc.dtheta, Vector3::new(0.5, 1.0, 1.5));
+        assert_eq!(inc.dvel, Vector3::new(-2.0, 2.5, 3.0));
+        assert!(inc.is_finite());
+        for k in 0..7 {
+            let mut bad = inc;
+            match k {
+                0..3 => bad.dtheta[k] = f64::NAN,
+                3..6 => bad.dvel[k - 3] = f64::INFINITY,
+                _ => bad.dt = f64::NAN,
+            }
+            assert!(!bad.is_finite(), "component {k}");
+        }
+    }
+
+    #[test]
+    fn euler_of_the_state() {
+        let e = Euler { roll: 0.3, pitch: -0.2, yaw: 2.5 };
+        let c = crate::attitude::dcm_from_euler(&e);
+        let q = Quat::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(c));
+        let s = NavState { pos: Geodetic::new(0.0, 0.0, 0.0), v_ned: Vector3::zeros(), q_nb: q };
+        let back = s.euler();
+        assert!(
+            (back.roll - 0.3).abs() < 1e-12
+                && (back.pitch + 0.2).abs() < 1e-12
+                && (back.yaw - 2.5).abs() < 1e-12
+        );
+    }
+}

@@ -258,4 +258,30 @@ mod tests {
         assert!(s.pos.lat.abs() * rn < 0.5 && (s.pos.alt - alt).abs() < 0.5);
         assert!((s.v_ned - Vector3::new(0.0, v, 0.0)).norm() < 1e-3);
     }
+
+    #[test]
+    fn longitude_wraps_into_the_half_open_interval() {
+        use std::f64::consts::PI;
+        assert_eq!(wrap_lon(PI + 0.25), -PI + 0.25);
+        assert_eq!(wrap_lon(-PI - 0.25), PI - 0.25);
+        assert_eq!(wrap_lon(PI), PI);
+        assert_eq!(wrap_lon(-PI), PI);
+        assert_eq!(wrap_lon(1.0), 1.0);
+    }
+
+    #[test]
+    fn step_kinematics_report_the_step() {
+        let pos = Geodetic::new(0.7, -0.4, 800.0);
+        let e = Euler { roll: 0.1, pitch: 0.2, yaw: -1.0 };
+        let mut ins = Strapdown::new(start(pos, Vector3::new(30.0, 5.0, -1.0), &e), GravityModel::J2);
+        assert_eq!(ins.gravity_model(), GravityModel::J2);
+        let (gyro, accel, dt) = (Vector3::new(0.01, -0.02, 0.03), Vector3::new(0.5, -0.2, -9.7), 0.02);
+        let c0 = dcm_from_euler(&e);
+        let k = ins.step(&ImuIncrement::from_rates(gyro, accel, dt));
+        assert_eq!(k.dt, dt);
+        assert!((k.c_bn - c0).norm() < 1e-12);
+        assert!((k.omega_ib_b - gyro).norm() < 1e-15);
+        // The mean specific force in NED: C f, rotated by half the step's turn (< 1e-3 here).
+        assert!((k.f_ned - c0 * accel).norm() < 1e-3 * accel.norm(), "{:?}", k.f_ned - c0 * accel);
+    }
 }
