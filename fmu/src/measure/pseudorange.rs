@@ -79,6 +79,7 @@ mod tests {
         let o = out.iter().next().unwrap();
         assert!((o.z + 1234.5).abs() < 1e-6, "z = -(clock) when the INS is exact");
         assert_eq!((o.h[CLOCK_BIAS], o.h[PR_BIAS + 4], o.h[PR_BIAS + 3]), (-1.0, -1.0, 0.0));
+        assert_eq!(o.r, 9.0, "variance sd^2");
         check_h::<TIGHT_N, _>(&m, &ctx, 1e-4, &raise);
         for channel in [0, 11] {
             check_h::<TIGHT_N, _>(&Pseudorange { channel, ..m }, &long_arm_context(), 1e-4, &raise);

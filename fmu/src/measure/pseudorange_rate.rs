@@ -98,6 +98,7 @@ mod tests {
         let o = out.iter().next().unwrap();
         assert!((o.z + 2.5).abs() < 1e-9);
         assert_eq!(o.h[CLOCK_DRIFT], -1.0);
+        assert!((o.r - 0.0025).abs() < 1e-18, "variance sd^2: {}", o.r);
         // The position columns are neglected (see observe): check that they are below 2e-4 per m.
         check_h_neglecting::<TIGHT_N, _>(
             &m,

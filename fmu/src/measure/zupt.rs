@@ -61,4 +61,24 @@ mod tests {
         check_h::<18, _>(&ZeroVelocity { sd: 0.01 }, &ctx, 1e-6, &no_bias);
         check_h::<18, _>(&ZeroRate { sd: 1e-4 }, &ctx, 1e-6, &no_bias);
     }
+
+    #[test]
+    fn zupt_and_zaru_residuals_and_variances() {
+        let ctx = context();
+        let mut out = ObsList::<18>::new();
+        ZeroVelocity { sd: 0.5 }.observe(&ctx, &mut out);
+        let z: Vec<f64> = out.iter().map(|o| o.z).collect();
+        assert_eq!(z, [45.0, -20.0, -3.0]);
+        assert!(out.iter().all(|o| o.r == 0.25));
+        // At rest on the Earth the gyros see Earth rate only: the residual is zero.
+        let c_nb = ctx.state.q_nb.inverse();
+        let still = NavContext { omega_ib_b: c_nb * earth_rate_ned(ctx.state.pos.lat), ..ctx };
+        let mut out = ObsList::<18>::new();
+        ZeroRate { sd: 0.5 }.observe(&still, &mut out);
+        assert!(
+            out.iter().all(|o| o.z.abs() < 1e-18 && o.r == 0.25),
+            "{:?}",
+            out.iter().map(|o| o.z).collect::<Vec<_>>()
+        );
+    }
 }
