@@ -201,3 +201,37 @@ fn coning_with_alternating_steps_rescales_the_previous_increment() {
     eprintln!("alternating steps: drift {:e}, {fraction} of the uncorrected {without:e}", err.x);
     assert!((fraction - 1.0 / 6.0).abs() < 0.03, "{fraction}");
 }
+
+/// Velocity and position error (m/s, m) after 60 s of a turning, accelerating flight with
+/// constant IMU rates at step `dt`, against the same flight at `dt / 32`.
+fn convergence_error(dt: f64) -> (f64, f64) {
+    let run = |h: f64| {
+        let start = NavState {
+            pos: Geodetic::new(0.6, 0.2, 1000.0),
+            v_ned: Vector3::new(100.0, 20.0, -1.0),
+            q_nb: UnitQuaternion::from_euler_angles(0.1, 0.05, 0.3),
+        };
+        let mut ins = Strapdown::new(start, MODEL);
+        let inc = ImuIncrement::from_rates(Vector3::new(0.02, -0.01, 0.05), Vector3::new(2.0, 0.5, -9.9), h);
+        for _ in 0..(60.0 / h).round() as usize {
+            ins.step(&inc);
+        }
+        ins.state
+    };
+    let (a, b) = (run(dt), run(dt / 32.0));
+    let e = nav_error(&a, &b);
+    (e.fixed_rows::<3>(3).norm(), e.fixed_rows::<3>(0).norm())
+}
+
+#[test]
+fn the_mechanization_converges_at_second_order() {
+    // Constant rates and specific force make the two-sample terms exact, so what is left is the
+    // midpoint treatment of gravity, Coriolis and the frame rotation: second order, the error
+    // falls by four when the step halves. A first-order slip (a midpoint taken at the start of
+    // the step, a missing half) halves it only.
+    let (v1, p1) = convergence_error(0.04);
+    let (v2, p2) = convergence_error(0.02);
+    eprintln!("convergence: velocity {v1:e} -> {v2:e}, position {p1:e} -> {p2:e}");
+    assert!((3.0..5.0).contains(&(v1 / v2)), "velocity order {}", (v1 / v2).log2());
+    assert!((3.0..5.0).contains(&(p1 / p2)), "position order {}", (p1 / p2).log2());
+}
