@@ -276,7 +276,8 @@ mod tests {
             let mut f = Ekf::<2>::new(&SVector::from([a, 2.0 * a]));
             f.p[(0, 1)] = 0.3 * a;
             f.p[(1, 0)] = 0.3 * a;
-            f.update(&ScalarObs { z: 0.0, h: SVector::from([1.0, 0.0]), r: 0.0 }, 0.0);
+            let c = 0.3 + k as f64 * 0.0071;
+            f.update(&ScalarObs { z: 0.0, h: SVector::from([c, 0.0]), r: 0.0 }, 0.0);
             assert!(f.p[(0, 0)] >= 0.0 && f.p[(0, 0)] < 1e-15, "{a}: {}", f.p[(0, 0)]);
         }
     }
