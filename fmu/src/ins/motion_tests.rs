@@ -235,3 +235,64 @@ fn the_mechanization_converges_at_second_order() {
     assert!((3.0..5.0).contains(&(v1 / v2)), "velocity order {}", (v1 / v2).log2());
     assert!((3.0..5.0).contains(&(p1 / p2)), "position order {}", (p1 / p2).log2());
 }
+
+#[test]
+fn coning_after_a_longer_step_uses_the_rescaled_previous_increment() {
+    // Body rate a + b t. Over a step of length h after one of length p the exact coning term is
+    // (a x b) h^3 / 12; the previous increment rescaled by h / p gives (a x b) h^2 (h + p) / 24.
+    // Steps 2h then h: the first has no previous increment and misses (a x b) (2h)^3 / 12, the
+    // second over-corrects by h^3 / 24: the attitude is off by 15/24 h^3 (a x b) against a
+    // reference run in 2000 small steps. Rescaling by p / h instead would leave 3/12 h^3.
+    let (a, b, h) = (Vector3::new(0.5, 0.0, 0.0), Vector3::new(0.0, 2.0, 0.0), 0.01);
+    let inc = |t0: f64, t1: f64| ImuIncrement {
+        dtheta: a * (t1 - t0) + b * (0.5 * (t1 * t1 - t0 * t0)),
+        dvel: Vector3::new(0.0, 0.0, -9.8) * (t1 - t0),
+        dt: t1 - t0,
+    };
+    let start = truth(&Coning { a: 0.0, w: 0.0 }, 0.0);
+    let mut ins = Strapdown::new(start, MODEL);
+    ins.step(&inc(0.0, 2.0 * h));
+    ins.step(&inc(2.0 * h, 3.0 * h));
+    let mut reference = Strapdown::new(start, MODEL);
+    let n = 2000;
+    for k in 0..n {
+        let t = 3.0 * h * k as f64 / n as f64;
+        reference.step(&inc(t, t + 3.0 * h / n as f64));
+    }
+    // Body-frame attitude difference, computed minus reference: the missing coning term.
+    let q = reference.state.q_nb.inverse() * ins.state.q_nb;
+    let err = crate::attitude::rotvec_from_quat(&q);
+    let expect = a.cross(&b) * (-15.0 / 24.0 * h * h * h);
+    eprintln!("unequal steps: attitude error {err:?}, expected {expect:?}");
+    assert!((err - expect).norm() < 0.05 * expect.norm(), "{err:?} vs {expect:?}");
+}
+
+#[test]
+fn sculling_after_a_longer_step_uses_the_rescaled_previous_increment() {
+    // Constant rate a, specific force c + d t (c along a, so that the second-order rotation of c
+    // takes no part): the exact sculling term of a step of length h is
+    // (a x d) h^3 / 12, the two-sample term with the rescaled previous increment
+    // (a x d) h^2 (h + p) / 24; as for coning, steps 2h then h leave -15/24 h^3 (a x d).
+    let (a, c, d, h) =
+        (Vector3::new(0.0, 0.0, 1.0), Vector3::new(0.0, 0.0, -9.8), Vector3::new(5.0, 0.0, 0.0), 0.01);
+    let inc = |t0: f64, t1: f64| ImuIncrement {
+        dtheta: a * (t1 - t0),
+        dvel: c * (t1 - t0) + d * (0.5 * (t1 * t1 - t0 * t0)),
+        dt: t1 - t0,
+    };
+    let start = truth(&Coning { a: 0.0, w: 0.0 }, 0.0);
+    let mut ins = Strapdown::new(start, MODEL);
+    ins.step(&inc(0.0, 2.0 * h));
+    ins.step(&inc(2.0 * h, 3.0 * h));
+    let mut reference = Strapdown::new(start, MODEL);
+    let n = 2000;
+    for k in 0..n {
+        let t = 3.0 * h * k as f64 / n as f64;
+        reference.step(&inc(t, t + 3.0 * h / n as f64));
+    }
+    let err = ins.state.v_ned - reference.state.v_ned;
+    // Resolved at the start attitude (the body turns 0.03 rad over the two steps).
+    let expect = start.q_nb * a.cross(&d) * (-15.0 / 24.0 * h * h * h);
+    eprintln!("unequal steps: velocity error {err:?}, expected {expect:?}");
+    assert!((err - expect).norm() < 0.05 * expect.norm(), "{err:?} vs {expect:?}");
+}
