@@ -296,3 +296,33 @@ fn sculling_after_a_longer_step_uses_the_rescaled_previous_increment() {
     eprintln!("unequal steps: velocity error {err:?}, expected {expect:?}");
     assert!((err - expect).norm() < 0.05 * expect.norm(), "{err:?} vs {expect:?}");
 }
+
+#[test]
+fn flying_east_along_a_parallel_keeps_latitude_speed_and_heading() {
+    // Level, heading east at 100 m/s at latitude 0.6 and 1000 m: the NED frame turns with
+    // omega_en = (v / (R_N + h), 0, -v tan(lat) / (R_N + h)); the body holds its NED attitude, so
+    // the gyros see omega_ie + omega_en and the accelerometers (2 omega_ie + omega_en) x v - g.
+    let (lat, alt, v) = (0.6, 1000.0, Vector3::new(0.0, 100.0, 0.0));
+    let p = Geodetic::new(lat, 0.2, alt);
+    let q = UnitQuaternion::from_euler_angles(0.0, 0.0, PI / 2.0);
+    let w_ie = earth_rate_ned(lat);
+    let w_en = transport_rate_ned(lat, alt, &v, &Radii::at(lat));
+    let c_nb = q.inverse();
+    let f = c_nb * ((2.0 * w_ie + w_en).cross(&v) - gravity_ned(MODEL, &p));
+    let inc = ImuIncrement::from_rates(c_nb * (w_ie + w_en), f, DT);
+    let mut ins = Strapdown::new(NavState { pos: p, v_ned: v, q_nb: q }, MODEL);
+    for _ in 0..STEPS {
+        ins.step(&inc);
+    }
+    let s = ins.state;
+    let rn = Radii::at(lat).transverse + alt;
+    let lon = 0.2 + v.y * STEPS as f64 * DT / (rn * lat.cos());
+    assert!((s.pos.lat - lat).abs() * rn < 0.01 && (s.pos.alt - alt).abs() < 0.01, "{:?}", s.pos);
+    assert!(
+        (s.pos.lon - lon).abs() * rn * lat.cos() < 0.01,
+        "along track {} m",
+        (s.pos.lon - lon) * rn * lat.cos()
+    );
+    assert!((s.v_ned - v).norm() < 1e-4, "{:?}", s.v_ned - v);
+    assert!(s.q_nb.angle_to(&q) < 1e-8, "heading {}", s.q_nb.angle_to(&q));
+}
