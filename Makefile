@@ -4,6 +4,7 @@
 #   make fmu    target/fmu/gpsins.fmu
 #   make bench  benchmarks
 #   make cosim  the system co-simulation: aircraft/sensor/guidance FMUs, SSP, GpsIns in the loop
+#   make mutants  mutation testing of the navigation core (slow, see README)
 
 SHELL := /bin/bash
 VENV := .venv
@@ -12,7 +13,7 @@ STAGE := target/fmu/staging
 FMU := target/fmu/gpsins.fmu
 export PATH := $(HOME)/.cargo/bin:$(PATH)
 
-.PHONY: all venv fmu demo cosim test test-rust test-python lint bench clean
+.PHONY: all venv fmu demo cosim test test-rust test-python lint bench clean mutants
 
 all: fmu
 
@@ -61,3 +62,9 @@ bench: venv fmu
 
 clean:
 	rm -rf target report .cache
+
+# Mutation testing of the navigation core (cargo-mutants, settings in .cargo/mutants.toml,
+# equivalent mutants in mutants/equivalent.md). Hours on two cores: not part of `make test` or CI.
+# MUTANTS_ARGS passes more options, e.g. MUTANTS_ARGS='--file fmu/src/filter/ekf.rs'.
+mutants:
+	cargo mutants --package gpsins -j 2 $(MUTANTS_ARGS)

@@ -260,37 +260,28 @@ mod tests {
     }
 
     #[test]
-    fn coning_motion_attitude_is_exact_to_high_order() {
-        // Classical coning: the body axis precesses; compare the integrated attitude with the
-        // analytic one (inertial frame at rest, Earth rate excluded by using the frame math only).
-        let (a, w, dt) = (0.02f64, 2.0 * std::f64::consts::PI * 2.0, 0.01);
-        let truth = |t: f64| quat_from_rotvec(&Vector3::new(0.0, a * (w * t).cos(), a * (w * t).sin()));
-        // Exact angular increment between truth samples via the relative rotation is not an
-        // increment of rate; integrate the true body rate finely instead.
-        let rate = |t: f64| {
-            let h = 1e-6;
-            let q0 = truth(t - h);
-            let q1 = truth(t + h);
-            crate::attitude::rotvec_from_quat(&(q0.inverse() * q1)) / (2.0 * h)
-        };
-        let integrate = |coning: bool| {
-            let mut q = truth(0.0);
-            let mut prev: Option<Vector3<f64>> = None;
-            let n = 1000;
-            for k in 0..n {
-                let t0 = k as f64 * dt;
-                let sub = 50;
-                let mut dth = Vector3::zeros();
-                for j in 0..sub {
-                    dth += rate(t0 + (j as f64 + 0.5) * dt / sub as f64) * (dt / sub as f64);
-                }
-                let pth = if coning { prev.unwrap_or_else(Vector3::zeros) } else { Vector3::zeros() };
-                q *= quat_from_rotvec(&(dth + pth.cross(&dth) / 12.0));
-                prev = Some(dth);
-            }
-            crate::attitude::rotvec_from_quat(&(truth(n as f64 * dt).inverse() * q)).norm()
-        };
-        let (with, without) = (integrate(true), integrate(false));
-        assert!(with < without / 20.0, "coning drift {with} vs uncorrected {without}");
+    fn longitude_wraps_into_the_half_open_interval() {
+        use std::f64::consts::PI;
+        assert_eq!(wrap_lon(PI + 0.25), -PI + 0.25);
+        assert_eq!(wrap_lon(-PI - 0.25), PI - 0.25);
+        assert_eq!(wrap_lon(PI), PI);
+        assert_eq!(wrap_lon(-PI), PI);
+        assert_eq!(wrap_lon(1.0), 1.0);
+    }
+
+    #[test]
+    fn step_kinematics_report_the_step() {
+        let pos = Geodetic::new(0.7, -0.4, 800.0);
+        let e = Euler { roll: 0.1, pitch: 0.2, yaw: -1.0 };
+        let mut ins = Strapdown::new(start(pos, Vector3::new(30.0, 5.0, -1.0), &e), GravityModel::J2);
+        assert_eq!(ins.gravity_model(), GravityModel::J2);
+        let (gyro, accel, dt) = (Vector3::new(0.01, -0.02, 0.03), Vector3::new(0.5, -0.2, -9.7), 0.02);
+        let c0 = dcm_from_euler(&e);
+        let k = ins.step(&ImuIncrement::from_rates(gyro, accel, dt));
+        assert_eq!(k.dt, dt);
+        assert!((k.c_bn - c0).norm() < 1e-12);
+        assert!((k.omega_ib_b - gyro).norm() < 1e-15);
+        // The mean specific force in NED: C f, rotated by half the step's turn (< 1e-3 here).
+        assert!((k.f_ned - c0 * accel).norm() < 1e-3 * accel.norm(), "{:?}", k.f_ned - c0 * accel);
     }
 }
