@@ -1,14 +1,7 @@
 """GNSS simulation: nominal GPS constellation, receiver clock, error budget, raw measurements,
 an independent least-squares solver and the receiver PVT stream."""
 
-from harness.gnss.antenna import antenna_states
-from harness.gnss.channels import CoverageWindow, assign_channels, satellite_limit
-from harness.gnss.clock import ClockModel, clock_process_noise, simulate_clock
-from harness.gnss.config import GnssConfig
-from harness.gnss.constants import GM, N_CHANNELS, OMEGA_E, C
-from harness.gnss.constellation import Constellation, nominal_constellation, visible
-from harness.gnss.errors import GnssErrorModel, iono_obliquity, simulate_errors, tropo_mapping
-from harness.gnss.geodesy import (
+from harness.geodesy import (
     body_to_ned_matrix,
     ecef_to_geodetic,
     ecef_to_ned_matrix,
@@ -16,6 +9,13 @@ from harness.gnss.geodesy import (
     geodetic_to_ecef,
     rotate_z,
 )
+from harness.gnss.antenna import antenna_states
+from harness.gnss.channels import CoverageWindow, assign_channels, satellite_limit
+from harness.gnss.clock import ClockModel, clock_process_noise, simulate_clock
+from harness.gnss.config import GnssConfig
+from harness.gnss.constants import GM, N_CHANNELS, OMEGA_E, C
+from harness.gnss.constellation import Constellation, nominal_constellation, visible
+from harness.gnss.errors import GnssErrorModel, iono_obliquity, simulate_errors, tropo_mapping
 from harness.gnss.least_squares import FixStatus, LsqFix, dops, solve_fix
 from harness.gnss.light_time import LightTimeSolution, range_rate, solve_light_time
 from harness.gnss.measurements import RawMeasurements, gnss_epoch_indices, simulate_raw

@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from harness.geodesy import body_to_ned_matrix, ecef_to_ned_matrix, geodetic_to_ecef
 from harness.gnss.constants import OMEGA_E
-from harness.gnss.geodesy import body_to_ned_matrix, ecef_to_ned_matrix, geodetic_to_ecef
 from harness.gnss.truth_input import TruthLike
 
 FloatArray = NDArray[np.float64]

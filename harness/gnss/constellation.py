@@ -26,8 +26,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from harness.geodesy import elevation_azimuth
 from harness.gnss.constants import GM, OMEGA_E
-from harness.gnss.geodesy import elevation_azimuth
 
 FloatArray = NDArray[np.float64]
 

@@ -26,8 +26,8 @@ from enum import IntEnum
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from harness.geodesy import ecef_to_geodetic, ecef_to_ned_matrix, rotate_z
 from harness.gnss.constants import OMEGA_E, C
-from harness.gnss.geodesy import ecef_to_geodetic, ecef_to_ned_matrix, rotate_z
 
 FloatArray = NDArray[np.float64]
 

@@ -19,9 +19,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from harness.geodesy import rotate_z
 from harness.gnss.constants import OMEGA_E, C
 from harness.gnss.constellation import Constellation
-from harness.gnss.geodesy import rotate_z
 
 FloatArray = NDArray[np.float64]
 

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from harness.geodesy import ecef_to_geodetic, elevation_azimuth
 from harness.gnss.antenna import antenna_states
 from harness.gnss.channels import assign_channels
 from harness.gnss.clock import simulate_clock
@@ -23,7 +24,6 @@ from harness.gnss.config import GnssConfig
 from harness.gnss.constants import N_CHANNELS
 from harness.gnss.constellation import Constellation, nominal_constellation
 from harness.gnss.errors import simulate_errors
-from harness.gnss.geodesy import ecef_to_geodetic, elevation_azimuth
 from harness.gnss.light_time import range_rate, solve_light_time
 from harness.gnss.truth_input import TruthLike
 

@@ -6,15 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-_A = 6378137.0
-_F = 1.0 / 298.257223563
-_E2 = _F * (2.0 - _F)
-
-
-def radii(lat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Meridian and prime-vertical radii of curvature (m) at geodetic latitude (rad)."""
-    w2 = 1.0 - _E2 * np.sin(lat) ** 2
-    return _A * (1.0 - _E2) / w2**1.5, _A / np.sqrt(w2)
+from harness.geodesy import radii_of_curvature as radii
 
 
 def wrap_deg(x: np.ndarray) -> np.ndarray:

@@ -1,6 +1,6 @@
 """IMU sensor errors, initialization errors, Table II cases and a synthetic stationary IMU."""
 
-from harness.sensors.earth import (
+from harness.geodesy import (
     OMEGA_IE,
     WGS84_A,
     WGS84_F,

@@ -8,15 +8,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from harness.sensors.earth import (
+from harness.geodesy import (
     OMEGA_IE,
     WGS84_A,
     WGS84_F,
     WGS84_GM,
     WGS84_J2,
-    ecef_to_ned,
     geodetic_to_ecef,
 )
+from harness.geodesy import ecef_to_ned_matrix as ecef_to_ned
 
 #: Normal gravity at the equator (m/s^2).
 GAMMA_E = 9.7803253359

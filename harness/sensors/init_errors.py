@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from harness.sensors.earth import radii_of_curvature
+from harness.geodesy import radii_of_curvature
 from harness.sensors.rotation import wrap_deg
 
 

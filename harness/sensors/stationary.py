@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from harness.sensors.earth import earth_rate_ned
+from harness.geodesy import earth_rate_ned
 from harness.sensors.gravity import gravity_ned
 from harness.sensors.rotation import body_to_ned, euler_rates_to_body_rate
 

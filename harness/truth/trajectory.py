@@ -22,10 +22,7 @@ from typing import Any
 
 import numpy as np
 
-#: WGS84 semi-major axis (m).
-WGS84_A = 6378137.0
-#: WGS84 flattening.
-WGS84_F = 1.0 / 298.257223563
+from harness.geodesy import geodetic_to_ecef
 
 _ARRAY_FIELDS = (
     "t",
@@ -42,17 +39,6 @@ _ARRAY_FIELDS = (
     "accel_inst",
     "leg",
 )
-
-
-def geodetic_to_ecef(lat: np.ndarray, lon: np.ndarray, alt: np.ndarray) -> np.ndarray:
-    """Convert WGS84 latitude, longitude (rad) and ellipsoidal height (m) to ECEF (m), (..., 3)."""
-    e2 = WGS84_F * (2.0 - WGS84_F)
-    sin_lat = np.sin(lat)
-    n = WGS84_A / np.sqrt(1.0 - e2 * sin_lat**2)
-    r_xy = (n + alt) * np.cos(lat)
-    return np.stack(
-        [r_xy * np.cos(lon), r_xy * np.sin(lon), (n * (1.0 - e2) + alt) * sin_lat], axis=-1
-    )
 
 
 @dataclass(eq=False)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from harness.geodesy import WGS84_A, WGS84_E2
 from harness.gnss import (
     N_CHANNELS,
     OMEGA_E,
@@ -35,7 +36,6 @@ from harness.gnss import (
     tropo_mapping,
     visible,
 )
-from harness.gnss.constants import WGS84_A, WGS84_E2
 
 LAT0, LON0, ALT0 = np.radians(45.0), np.radians(7.0), 300.0
 SPEED = 60.0

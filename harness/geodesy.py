@@ -1,7 +1,7 @@
-"""WGS84 geodesy and rotations: geodetic <-> ECEF, the NED frame, Euler angles, Earth rotation.
-
-Written independently of `harness.truth` so that the GNSS simulation and the least-squares
-check do not share code with the truth source.
+"""The harness's one earth model: the WGS84 constants, geodetic <-> ECEF, radii of curvature,
+the NED frame, Euler angles, Earth rotation. Every part of the harness (truth, sensors, GNSS,
+scoring) uses it; the independent check of these formulas is the FMU's own Rust earth model,
+which the tests compare against.
 """
 
 from __future__ import annotations
@@ -9,9 +9,33 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from harness.gnss.constants import WGS84_A, WGS84_E2
-
 FloatArray = NDArray[np.float64]
+
+#: Semi-major axis (m).
+WGS84_A = 6378137.0
+#: Flattening.
+WGS84_F = 1.0 / 298.257223563
+#: First eccentricity squared.
+WGS84_E2 = WGS84_F * (2.0 - WGS84_F)
+#: Earth rotation rate with respect to inertial space (rad/s).
+OMEGA_IE = 7.292115e-5
+#: Earth's gravitational constant, atmosphere included (m^3/s^2).
+WGS84_GM = 3.986004418e14
+#: Second zonal harmonic of the gravitational potential.
+WGS84_J2 = 1.08262982e-3
+
+
+def radii_of_curvature(lat: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """Return (R_M, R_N) in m: meridian and prime-vertical radii of curvature at latitude (rad)."""
+    s2 = np.sin(np.asarray(lat, dtype=float)) ** 2
+    w = np.sqrt(1.0 - WGS84_E2 * s2)
+    return WGS84_A * (1.0 - WGS84_E2) / w**3, WGS84_A / w
+
+
+def earth_rate_ned(lat: ArrayLike) -> FloatArray:
+    """Return omega_ie^n (..., 3) rad/s: the Earth rate in NED axes at latitude (rad)."""
+    lat = np.asarray(lat, dtype=float)
+    return np.stack([OMEGA_IE * np.cos(lat), np.zeros_like(lat), -OMEGA_IE * np.sin(lat)], axis=-1)
 
 
 def geodetic_to_ecef(lat: ArrayLike, lon: ArrayLike, alt: ArrayLike) -> FloatArray:
