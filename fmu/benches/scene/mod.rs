@@ -22,28 +22,11 @@ pub const STEPS_PER_EPOCH: usize = 100;
 /// Gravity model of the scene and of the navigator.
 pub const GRAVITY: GravityModel = GravityModel::Normal;
 
-const LAT: f64 = 32.9 * std::f64::consts::PI / 180.0;
-const LON: f64 = 13.2 * std::f64::consts::PI / 180.0;
-const ALT: f64 = 1219.0;
-const SPEED: f64 = 50.0;
-const CLOCK_BIAS: f64 = 150.0;
-const CLOCK_DRIFT: f64 = 0.4;
+mod flight;
+use flight::{ALT, CLOCK_BIAS, CLOCK_DRIFT, SKY, SPEED};
 
-/// Azimuth, elevation (deg) of the 12 satellites; the first 8 make the 8-satellite sky.
-const SKY: [(f64, f64); 12] = [
-    (0.0, 80.0),
-    (45.0, 30.0),
-    (135.0, 50.0),
-    (225.0, 20.0),
-    (300.0, 40.0),
-    (190.0, 65.0),
-    (100.0, 25.0),
-    (260.0, 55.0),
-    (10.0, 15.0),
-    (160.0, 18.0),
-    (330.0, 22.0),
-    (75.0, 60.0),
-];
+const LAT: f64 = flight::LAT_DEG * std::f64::consts::PI / 180.0;
+const LON: f64 = flight::LON_DEG * std::f64::consts::PI / 180.0;
 
 /// The true navigation state at time `t` (s): constant NED velocity east, level, heading east.
 pub fn truth(t: f64) -> NavState {

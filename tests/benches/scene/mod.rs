@@ -8,32 +8,12 @@ use gpsins::earth::wgs84::{A, B, C_LIGHT, E2, F, GAMMA_E, GM, OMEGA_IE as OMEGA,
 
 /// IMU interval (s).
 pub const DT: f64 = 0.01;
-/// Latitude (deg), longitude (deg), height (m) at t = 0, and the east speed (m/s).
-pub const LAT_DEG: f64 = 32.9;
-/// Longitude at t = 0 (deg).
-pub const LON_DEG: f64 = 13.2;
-/// Ellipsoidal height (m).
-pub const ALT: f64 = 1219.0;
-/// East speed (m/s).
-pub const SPEED: f64 = 50.0;
+#[path = "../../../fmu/benches/scene/flight.rs"]
+mod flight;
+pub use flight::{ALT, LAT_DEG, LON_DEG, SPEED};
+use flight::{CLOCK_BIAS, CLOCK_DRIFT, SKY};
 /// Number of channels.
 pub use gpsins::fmi2::variables::CHANNELS;
-
-/// Azimuth, elevation (deg) of the 12 satellites; the first 8 make the 8-satellite sky.
-const SKY: [(f64, f64); CHANNELS] = [
-    (0.0, 80.0),
-    (45.0, 30.0),
-    (135.0, 50.0),
-    (225.0, 20.0),
-    (300.0, 40.0),
-    (190.0, 65.0),
-    (100.0, 25.0),
-    (260.0, 55.0),
-    (10.0, 15.0),
-    (160.0, 18.0),
-    (330.0, 22.0),
-    (75.0, 60.0),
-];
 
 type V3 = [f64; 3];
 
@@ -120,7 +100,7 @@ pub fn imu() -> [f64; 6] {
 
 /// Receiver clock bias (m) and drift (m/s) at `t`.
 fn clock(t: f64) -> (f64, f64) {
-    (150.0 + 0.4 * t, 0.4)
+    (CLOCK_BIAS + CLOCK_DRIFT * t, CLOCK_DRIFT)
 }
 
 /// One epoch's channel inputs in the FMU's order (`svK_pr, prr, x, y, z, vx, vy, vz` for
