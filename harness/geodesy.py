@@ -23,6 +23,14 @@ OMEGA_IE = 7.292115e-5
 WGS84_GM = 3.986004418e14
 #: Second zonal harmonic of the gravitational potential.
 WGS84_J2 = 1.08262982e-3
+#: Normal gravity at the equator (m/s^2).
+GAMMA_E = 9.7803253359
+#: Somigliana's constant k = b gamma_p / (a gamma_e) - 1.
+SOMIGLIANA_K = 0.00193185265241
+#: First eccentricity squared, as written in Somigliana's formula (its published digits).
+SOMIGLIANA_E2 = 0.00669437999014
+#: m = omega^2 a^2 b / GM.
+NORMAL_M = 0.00344978650684
 
 
 def radii_of_curvature(lat: ArrayLike) -> tuple[FloatArray, FloatArray]:

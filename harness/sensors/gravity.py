@@ -9,7 +9,11 @@ from __future__ import annotations
 import numpy as np
 
 from harness.geodesy import (
+    GAMMA_E,
+    NORMAL_M,
     OMEGA_IE,
+    SOMIGLIANA_E2,
+    SOMIGLIANA_K,
     WGS84_A,
     WGS84_F,
     WGS84_GM,
@@ -17,15 +21,6 @@ from harness.geodesy import (
     geodetic_to_ecef,
 )
 from harness.geodesy import ecef_to_ned_matrix as ecef_to_ned
-
-#: Normal gravity at the equator (m/s^2).
-GAMMA_E = 9.7803253359
-#: Somigliana's constant k = b gamma_p / (a gamma_e) - 1.
-SOMIGLIANA_K = 0.00193185265241
-#: First eccentricity squared, as written in Somigliana's formula.
-SOMIGLIANA_E2 = 0.00669437999014
-#: m = omega^2 a^2 b / GM.
-NORMAL_M = 0.00344978650684
 
 #: Names accepted by `gravity_ned`, in the order of the FMU's `gravity_model` values (0, 1).
 GRAVITY_MODELS = ("normal", "j2")

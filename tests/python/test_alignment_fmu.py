@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from harness.cosim import imu_only, run_fmu
+from harness.geodesy import OMEGA_IE
 from harness.sensors import ImuErrorModel, stationary_imu
 from harness.sensors.stationary import Disturbance
 
-OMEGA_IE = 7.292115e-5
 G = 9.80665
 ALIGN_S = 60.0
 

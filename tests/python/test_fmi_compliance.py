@@ -26,17 +26,18 @@ from fmpy.fmi2 import (
 )
 from fmpy.logging import addLoggerProxy
 
+from harness.geodesy import GAMMA_E, OMEGA_IE, SOMIGLIANA_E2, SOMIGLIANA_K
+from harness.interface import interface
+
 DT = 0.01
 LAT = 45.0
-IMU = ["imu_dtheta_x", "imu_dtheta_y", "imu_dtheta_z", "imu_dvel_x", "imu_dvel_y", "imu_dvel_z"]
-STATE = ["nav_lat", "nav_lon", "nav_alt", "nav_vn", "nav_ve", "nav_vd", "nav_yaw", "nav_sd_n"]
 
 
 def at_rest() -> list[float]:
     lat = math.radians(LAT)
-    w = 7.292115e-5
+    w = OMEGA_IE
     s2 = math.sin(lat) ** 2
-    g = 9.7803253359 * (1 + 0.00193185265241 * s2) / math.sqrt(1 - 0.00669437999014 * s2)
+    g = GAMMA_E * (1 + SOMIGLIANA_K * s2) / math.sqrt(1 - SOMIGLIANA_E2 * s2)
     return [w * math.cos(lat) * DT, 0.0, -w * math.sin(lat) * DT, 0.0, 0.0, -g * DT]
 
 
@@ -54,6 +55,9 @@ class Host:
         d, md = unzipped
         self.md = md
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        variables = interface(d)
+        self.imu = variables.names("imu_increments")
+        self.state_names = variables.names("solution", "sigmas")
         self.messages: list[tuple[int, str, str]] = []
 
         def record(_env, _name, status, category, message):
@@ -82,11 +86,11 @@ class Host:
         self.fmu.exitInitializationMode()
 
     def step(self, t: float, imu: list[float] | None = None) -> None:
-        self.fmu.setReal([self.vr[n] for n in IMU], imu or at_rest())
+        self.fmu.setReal([self.vr[n] for n in self.imu], imu or at_rest())
         self.fmu.doStep(t, DT)
 
     def state(self) -> list[float]:
-        return self.fmu.getReal([self.vr[n] for n in STATE])
+        return self.fmu.getReal([self.vr[n] for n in self.state_names])
 
     def errors(self, needle: str = "") -> list[str]:
         return [m for s, c, m in self.messages if s == 3 and c == "logStatusError" and needle in m]
