@@ -587,23 +587,28 @@ mod tests {
         }
     }
 
+    /// Names of the contract (`../shared/interface.md`), kept apart from the table on purpose:
+    /// the one independent list of variable names, so that renaming a contract variable in the
+    /// table fails here.
+    const CONTRACT_NAMES: [&str; 13] = [
+        "mode",
+        "imu_input",
+        "gate_sigma",
+        "imu_dvel_z",
+        "gps_fix",
+        "sv12_vz",
+        "zupt",
+        "nav_yaw",
+        "nav_status",
+        "gnss_valid",
+        "gnss_vdop",
+        "meas_rejected",
+        "nav_clock_drift",
+    ];
+
     #[test]
     fn contract_names_exist() {
-        for n in [
-            "mode",
-            "imu_input",
-            "gate_sigma",
-            "imu_dvel_z",
-            "gps_fix",
-            "sv12_vz",
-            "zupt",
-            "nav_yaw",
-            "nav_status",
-            "gnss_valid",
-            "gnss_vdop",
-            "meas_rejected",
-            "nav_clock_drift",
-        ] {
+        for n in CONTRACT_NAMES {
             assert_eq!(VARIABLES[vr(n)].name, n);
         }
     }
