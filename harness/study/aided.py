@@ -91,7 +91,9 @@ def run_case(
     """Run one aided case; `gnss_sim` overrides the simulated GNSS (e.g. with an outage)."""
     dtheta, dvel, _, _ = corrupted_imu(tr, case.level, case.grade)
     sim = gnss_sim if gnss_sim is not None else simulate_gnss(tr, case.gnss, seed=GNSS_SEED)
-    inputs = aided_inputs(tr, dtheta, dvel, sim, raw=case.source == "raw", pvt=case.source == "pvt")
+    inputs = aided_inputs(
+        tr, dtheta, dvel, sim, raw=case.source == "raw", pvt=case.source == "pvt", fmu=fmu
+    )
     params = {
         "mode": MODES[case.mode],
         **filter_params(tr, case.level, case.gnss, case.grade),

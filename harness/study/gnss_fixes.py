@@ -18,21 +18,6 @@ from harness.gnss import RawMeasurements, ecef_to_geodetic, ecef_to_ned_matrix, 
 from harness.gnss.errors import iono_obliquity
 from harness.scoring import NavErrors, nav_errors
 
-#: The FMU's GNSS-only outputs.
-GNSS_OUTPUTS = (
-    "gnss_valid",
-    "gnss_lat",
-    "gnss_lon",
-    "gnss_alt",
-    "gnss_vn",
-    "gnss_ve",
-    "gnss_vd",
-    "gnss_pdop",
-    "gnss_hdop",
-    "gnss_vdop",
-    "gnss_sats",
-)
-
 
 @dataclass(eq=False)
 class GnssFixes:
@@ -75,7 +60,7 @@ def fmu_fixes(run: CosimRun, raw: RawMeasurements) -> GnssFixes:
     """The FMU's GNSS-only outputs at the epochs of `raw` (read at row index + 1 of `run`)."""
     epoch = solved_epochs(raw, len(run.t) - 1)
     rows = raw.index[epoch] + 1
-    o = {name: np.asarray(run[name])[rows] for name in GNSS_OUTPUTS}
+    o = {name: np.asarray(values)[rows] for name, values in run.outputs.items()}
     return GnssFixes(
         epoch=epoch,
         t=raw.t[epoch],

@@ -16,10 +16,10 @@ from harness.cosim import CosimRun, imu_only, run_fmu
 from harness.cosim.held import held_inputs, merge
 from harness.fmu_params import gnss_params
 from harness.gnss import GnssConfig, RawMeasurements, simulate_raw
+from harness.interface import interface
 from harness.scenario import exact_init_params
 from harness.scoring import NavErrors
 from harness.study.gnss_fixes import (
-    GNSS_OUTPUTS,
     GnssFixes,
     fix_difference,
     fix_errors,
@@ -32,8 +32,8 @@ from harness.truth import Trajectory
 #: Seed of the GNSS errors: the study's (the aided runs fuse the same realization).
 GNSS_SEED = 22
 
-#: Outputs read from the FMU in a GNSS-only run.
-RUN_OUTPUTS = (*GNSS_OUTPUTS, "nav_status", "meas_rejected")
+#: Besides the `gnss_fix` group, the outputs read from the FMU in a GNSS-only run.
+RUN_EXTRA_OUTPUTS = ("nav_status", "meas_rejected")
 
 
 @dataclass(eq=False)
@@ -76,17 +76,19 @@ def run_raw(
     tr: Trajectory,
     raw: RawMeasurements,
     config: GnssConfig,
-    outputs: tuple[str, ...] = RUN_OUTPUTS,
+    outputs: tuple[str, ...] | None = None,
     progress: bool = False,
 ) -> CosimRun:
     """Run the FMU on the truth's ideal IMU with the raw channels `raw` (held between epochs),
     its parameters from `config`."""
     inputs = merge(
         tr.dt_imu,
-        imu_only(tr.dtheta, tr.dvel, tr.dt_imu),
+        imu_only(tr.dtheta, tr.dvel, tr.dt_imu, fmu=fmu),
         held_inputs(tr.n_steps, raw.index, raw.fmu_inputs()),
     )
     params = gnss_only_params(tr, config)
+    if outputs is None:
+        outputs = (*interface(fmu).names("gnss_fix"), *RUN_EXTRA_OUTPUTS)
     return run_fmu(fmu, params, inputs, outputs=outputs, progress=progress, label="GNSS only")
 
 

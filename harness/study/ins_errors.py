@@ -42,7 +42,7 @@ def error_case_run(
         tr,
         run_name(case),
         case_params(tr, case),
-        inputs=imu_only(imu.dtheta, imu.dvel, tr.dt_imu),
+        inputs=imu_only(imu.dtheta, imu.dvel, tr.dt_imu, fmu=fmu),
         labels=labels,
         progress=progress,
     )

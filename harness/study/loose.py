@@ -112,7 +112,7 @@ def open_vs_closed(fmu: str | Path, tr: Trajectory) -> tuple[RunResult, RunResul
             "init_yaw_sd": 5.0,
         }
     )
-    inputs = aided_inputs(tr, out.dtheta, out.dvel, sim)
+    inputs = aided_inputs(tr, out.dtheta, out.dvel, sim, fmu=fmu)
     res = []
     for mode, code in (("UC", 1), ("LC", 2)):
         res.append(
@@ -157,7 +157,7 @@ def zupt_runs(fmu: str | Path, seconds: float = 300.0) -> tuple[Trajectory, RunR
         "init_yaw_sd": 0.5,
         **ZUPT_IMU.fmu_parameters(),
     }
-    inputs = imu_only(out.dtheta, out.dvel, tr.dt_imu)
+    inputs = imu_only(out.dtheta, out.dvel, tr.dt_imu, fmu=fmu)
     with_zupt = dataclasses.replace(inputs, boolean={"zupt": np.ones(tr.n_steps, bool)})
     z = run_and_score(
         fmu,
