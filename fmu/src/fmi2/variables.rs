@@ -624,29 +624,34 @@ mod tests {
         }
     }
 
+    /// Names of the contract (`../shared/interface.md`), kept apart from the table on purpose:
+    /// the one independent list of variable names, so that renaming a contract variable in the
+    /// table fails here.
+    const CONTRACT_NAMES: [&str; 19] = [
+        "mode",
+        "imu_input",
+        "gate_sigma",
+        "imu_dvel_z",
+        "gps_fix",
+        "sv12_vz",
+        "zupt",
+        "nav_yaw",
+        "nav_status",
+        "gnss_valid",
+        "gnss_vdop",
+        "meas_rejected",
+        "nav_clock_drift",
+        "imu_mount_yaw",
+        "align_speed",
+        "imu_time_offset",
+        "zupt_auto",
+        "nhc_sd",
+        "gps_sd_vel",
+    ];
+
     #[test]
     fn contract_names_exist() {
-        for n in [
-            "mode",
-            "imu_input",
-            "gate_sigma",
-            "imu_dvel_z",
-            "gps_fix",
-            "sv12_vz",
-            "zupt",
-            "nav_yaw",
-            "nav_status",
-            "gnss_valid",
-            "gnss_vdop",
-            "meas_rejected",
-            "nav_clock_drift",
-            "imu_mount_yaw",
-            "align_speed",
-            "imu_time_offset",
-            "zupt_auto",
-            "nhc_sd",
-            "gps_sd_vel",
-        ] {
+        for n in CONTRACT_NAMES {
             assert_eq!(VARIABLES[vr(n)].name, n);
         }
     }
