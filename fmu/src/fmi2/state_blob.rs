@@ -13,8 +13,9 @@ use super::guid::GUID;
 const MAGIC: &[u8; 8] = b"GPSINSst";
 /// Version of the blob layout; bump when the layout or any serialized type changes (2: the
 /// filter carries its pending covariance interval instead of an accumulated transition; 3: the
-/// navigator split into phase, mechanization, aiding and channel parts, and the IMU mounting).
-pub const FORMAT_VERSION: u32 = 3;
+/// navigator split into phase, mechanization, aiding and channel parts, and the IMU mounting;
+/// 4: the inertial-frame alignment window, the in-motion alignment, the GNSS timing queues).
+pub const FORMAT_VERSION: u32 = 4;
 const VERSION_FIELD: usize = 16;
 const HEADER: usize = 8 + 4 + 38 + VERSION_FIELD + 8;
 

@@ -35,12 +35,12 @@ impl Navigator {
 
     /// INS antenna ECEF position, the starting point of the least-squares fix.
     pub(super) fn antenna_ecef(&self) -> Vector3<f64> {
-        let s = &self.ins.state;
+        let s = &self.meas_nav();
         geodetic_to_ecef(&s.pos) + ned_to_ecef_matrix(s.pos.lat, s.pos.lon) * (s.q_nb * self.config.lever_arm)
     }
 
     /// The pseudorange error model of the parameters.
-    fn range_model(&self) -> RangeErrorModel {
+    pub(super) fn range_model(&self) -> RangeErrorModel {
         let s = &self.config.sensors;
         RangeErrorModel { white: s.pr_sd, correlated: s.pr_bias_sd, rate: s.prr_sd }
     }

@@ -3,7 +3,6 @@
 //! and the covariance prediction.
 
 use super::aiding::{Source, ZuptSchedule};
-use super::alignment::Aligner;
 use super::bank::Bank;
 use super::channels::Channels;
 use super::config::{Alignment, ConfigError, Mode, NavConfig};
@@ -13,6 +12,7 @@ use super::inputs::Aiding;
 use super::mechanize::{at_rest_increment, mechanize, ImuGuard, Mount, SensorBias};
 use super::phase::Phase;
 use super::solution::GnssOutput;
+use super::timing::Timing;
 use crate::attitude::{dcm_from_euler, Quat};
 use crate::filter::nav_error::correct;
 use crate::ins::{ImuIncrement, NavState, Strapdown};
@@ -53,6 +53,10 @@ pub struct Navigator {
     pub(super) clock_ready: bool,
     pub(super) bias_source: Option<Source>,
     pub(super) gate_watch: GateWatch,
+    /// GNSS measurements against the state at their own time.
+    pub(super) timing: Timing,
+    /// The state a measurement being fused belongs to, when not the present one.
+    pub(super) meas_state: Option<NavState>,
 }
 
 impl Navigator {
@@ -62,10 +66,6 @@ impl Navigator {
     pub fn new(config: NavConfig) -> Result<Self, ConfigError> {
         if config.align == Alignment::InMotion && config.mode == Mode::FreeInertial {
             let reason = "2 (in-motion alignment from the GNSS track) needs an aided mode (1-3)".into();
-            return Err(ConfigError { name: "align", reason });
-        }
-        if config.align == Alignment::InMotion {
-            let reason = "2 (in-motion alignment) is not available in this build".into();
             return Err(ConfigError { name: "align", reason });
         }
         let init = config.init;
@@ -79,7 +79,7 @@ impl Navigator {
             ins: Strapdown::new(state, config.gravity),
             bank: Bank::new(&config),
             bias: SensorBias::default(),
-            phase: if aligning { Phase::Aligning(Aligner::default()) } else { Phase::Navigating },
+            phase: Phase::start(config.align, config.align_time),
             mount: Mount::new(&config.imu_mount),
             imu: ImuGuard::default(),
             omega_ib_b: Vector3::zeros(),
@@ -95,6 +95,8 @@ impl Navigator {
             clock_ready: false,
             bias_source: None,
             gate_watch: GateWatch::default(),
+            timing: Timing::new(config.imu_time_offset, config.gps_vel_latency),
+            meas_state: None,
         })
     }
 
@@ -113,7 +115,12 @@ impl Navigator {
     }
 
     pub(super) fn context(&self) -> NavContext {
-        NavContext { state: self.ins.state, lever_arm: self.config.lever_arm, omega_ib_b: self.omega_ib_b }
+        NavContext { state: self.meas_nav(), lever_arm: self.config.lever_arm, omega_ib_b: self.omega_ib_b }
+    }
+
+    /// The navigation state the measurement being fused is compared with (see [`Timing`]).
+    pub(super) fn meas_nav(&self) -> NavState {
+        self.meas_state.unwrap_or(self.ins.state)
     }
 
     /// Fuse the aiding valid now, then propagate over `imu` (increments over `[t, t + dt]`).
@@ -124,12 +131,17 @@ impl Navigator {
         let ins = &self.ins;
         let inc = self.imu.checked(imu, || at_rest_increment(ins, imu.dt), &mut report.refused);
         let inc = self.mount.rotate(&inc);
-        if matches!(self.phase, Phase::Aligning(_)) {
-            self.align_step(&inc, imu.dt, &mut report);
+        if matches!(self.phase, Phase::Aligning(_)) && !self.align_step(&inc, aiding, &mut report) {
             self.fault = !report.refused.is_empty();
             return report;
         }
-        self.aid(aiding, &mut report);
+        let now = self.time;
+        self.timing.record(now, &self.ins.state, imu.dt);
+        let (mut due, at) = self.timing.due(aiding, now, imu.dt);
+        self.timing.compensate_velocity(&mut due, at.unwrap_or(now), &self.ins.state);
+        self.meas_state = at.and_then(|t| self.timing.state_at(t));
+        self.aid(&due, &mut report);
+        self.meas_state = None;
         if self.closed_loop() {
             self.feed_back();
         }

@@ -6,7 +6,7 @@ use crate::gnss::RawEpoch;
 use nalgebra::Vector3;
 
 /// A PVT fix from an external receiver (antenna position and velocity).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PvtFix {
     /// Antenna position.
     pub pos: Geodetic,
@@ -43,7 +43,7 @@ impl PvtFix {
 }
 
 /// Aiding valid at the start of a step.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Aiding {
     /// The vehicle is known to be at rest.
     pub zupt: bool,

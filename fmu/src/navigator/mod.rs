@@ -16,10 +16,14 @@ mod config;
 mod engine;
 mod filter;
 mod gate_watch;
+mod handover;
+mod in_motion;
+mod inertial_fit;
 mod inputs;
 mod mechanize;
 mod phase;
 mod solution;
+mod timing;
 
 pub use config::{Alignment, ConfigError, ImuInput, InitialState, Mode, NavConfig, SensorModel};
 pub use engine::{Navigator, StepReport};

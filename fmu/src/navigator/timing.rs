@@ -1,0 +1,108 @@
+//! GNSS measurements against the navigation state at their own time.
+//!
+//! `imu_time_offset` o: the IMU samples set at communication point t were measured over
+//! [t - o, t - o + h] of GNSS time, so the navigation state at communication point c describes
+//! GNSS time c - o. A GNSS measurement set at c (valid at GNSS time c) therefore belongs to the
+//! state of communication point c + o: with o > 0 it waits in a short queue until then; with
+//! o < 0 it is fused at once against the state of c + o, kept in a short history (the
+//! correction it makes is applied now: the error state changes little over |o|).
+//!
+//! `gps_vel_latency` L: the receiver's velocity is L older than its position; the INS
+//! velocity change over those L seconds is added to it.
+//!
+//! Both buffers reach their size within the first seconds and are not reallocated after.
+
+use super::inputs::Aiding;
+use crate::ins::NavState;
+use std::collections::VecDeque;
+
+/// The delay queue and the state history.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Timing {
+    offset: f64,
+    vel_latency: f64,
+    /// Measurements waiting for their state: (communication time due, aiding).
+    queue: VecDeque<(f64, Aiding)>,
+    /// (communication time, state at its start), oldest first.
+    history: VecDeque<(f64, NavState)>,
+}
+
+impl Timing {
+    /// Timing for an IMU offset `offset` and a receiver velocity latency `vel_latency` (s).
+    pub fn new(offset: f64, vel_latency: f64) -> Self {
+        Timing { offset, vel_latency, ..Timing::default() }
+    }
+
+    /// How far back (s) the history must reach.
+    fn span(&self) -> f64 {
+        (-self.offset).max(0.0) + self.vel_latency
+    }
+
+    /// Record the state at the start of the step at communication time `now`.
+    pub fn record(&mut self, now: f64, state: &NavState, dt: f64) {
+        let span = self.span();
+        if span <= 0.0 {
+            return;
+        }
+        self.history.push_back((now, *state));
+        while self.history.len() > 2 && self.history[1].0 < now - span - 2.0 * dt {
+            self.history.pop_front();
+        }
+    }
+
+    /// The aiding to fuse at communication time `now`, given what the host set now, and the
+    /// communication time of the state it belongs to (`None`: the present one).
+    pub fn due(&mut self, aiding: &Aiding, now: f64, dt: f64) -> (Aiding, Option<f64>) {
+        if self.offset <= 0.0 {
+            let at = (self.offset < 0.0).then_some(now + self.offset);
+            return (*aiding, at);
+        }
+        if aiding.pvt.is_some() || aiding.raw.is_some() {
+            let gnss = Aiding { zupt: false, ..*aiding };
+            self.queue.push_back((now + self.offset, gnss));
+        }
+        // Fused at the step whose start is nearest to the measurement's own time.
+        let mut out = Aiding { zupt: aiding.zupt, pvt: None, raw: None };
+        while self.queue.front().is_some_and(|(t, _)| *t < now + 0.5 * dt) {
+            let (_, a) = self.queue.pop_front().expect("front exists");
+            out.pvt = a.pvt.or(out.pvt);
+            out.raw = a.raw.or(out.raw);
+        }
+        (out, None)
+    }
+
+    /// The recorded state at communication time `t`, interpolated (attitude: the nearer).
+    pub fn state_at(&self, t: f64) -> Option<NavState> {
+        let i = self.history.iter().position(|(ti, _)| *ti >= t)?;
+        let (t1, s1) = self.history[i];
+        if i == 0 || t1 == t {
+            return Some(s1);
+        }
+        let (t0, s0) = self.history[i - 1];
+        let w = (t - t0) / (t1 - t0);
+        let mut s = if w < 0.5 { s0 } else { s1 };
+        s.pos.lat = s0.pos.lat + w * (s1.pos.lat - s0.pos.lat);
+        s.pos.lon = s0.pos.lon + w * (s1.pos.lon - s0.pos.lon);
+        s.pos.alt = s0.pos.alt + w * (s1.pos.alt - s0.pos.alt);
+        s.v_ned = s0.v_ned + w * (s1.v_ned - s0.v_ned);
+        Some(s)
+    }
+
+    /// `aiding` with its PVT velocity moved forward over the receiver's velocity latency,
+    /// by the INS velocity change between `at - L` and `at` (`current` when `at` is now).
+    pub fn compensate_velocity(&self, aiding: &mut Aiding, at: f64, current: &NavState) {
+        let Some(pvt) = aiding.pvt.as_mut() else { return };
+        if self.vel_latency <= 0.0 {
+            return;
+        }
+        let then = self.state_at(at - self.vel_latency);
+        let now = if self.history.back().is_some_and(|(t, _)| *t >= at) {
+            self.state_at(at)
+        } else {
+            Some(*current)
+        };
+        if let (Some(then), Some(now)) = (then, now) {
+            pvt.v_ned += now.v_ned - then.v_ned;
+        }
+    }
+}

@@ -1,0 +1,102 @@
+//! GNSS timing (`imu_time_offset`, its sign) and the in-motion alignment on the bench scene: a
+//! level aircraft flying east at 50 m/s with exact IMU increments and exact raw epochs.
+
+#[path = "../benches/scene/mod.rs"]
+mod scene;
+
+use gpsins::attitude::Euler;
+use gpsins::navigator::{Aiding, Alignment, Mode, Navigator, Status};
+use scene::{config, epoch, imu, truth, DT, STEPS_PER_EPOCH};
+
+/// Horizontal position error (m) after `seconds` of loose coupling from the raw channels,
+/// when each epoch valid at GNSS time t is set at communication point t and the IMU samples
+/// set at t were measured `latency` s earlier (the IMU's stamps are late), with the navigator
+/// told `offset`.
+fn error_with(latency: f64, offset: f64, seconds: f64) -> f64 {
+    let mut c = config(Mode::Loose);
+    c.imu_time_offset = offset;
+    let mut nav = Navigator::new(c).unwrap();
+    let lag = (latency / DT).round() as usize;
+    let steps = (seconds / DT) as usize;
+    for k in 0..steps {
+        // The IMU stream is the truth's own time; the epoch set at step k is the one of truth
+        // time k DT + latency: the GNSS runs ahead of the late IMU.
+        let raw = (k % STEPS_PER_EPOCH == 0).then(|| epoch((k + lag) as f64 * DT, 8));
+        nav.step(&imu(), &Aiding { zupt: false, pvt: None, raw });
+    }
+    let s = nav.solution();
+    let t = truth(steps as f64 * DT);
+    let r = 6.378e6;
+    let dn = (s.lat - t.pos.lat) * r;
+    let de = (s.lon - t.pos.lon) * r * t.pos.lat.cos();
+    dn.hypot(de)
+}
+
+#[test]
+fn a_late_imu_is_matched_by_a_positive_offset() {
+    let latency = 0.3; // 15 m of flight at 50 m/s
+    let matched = error_with(latency, latency, 60.0);
+    let ignored = error_with(latency, 0.0, 60.0);
+    let wrong_sign = error_with(latency, -latency, 60.0);
+    let none = error_with(0.0, 0.0, 60.0);
+    assert!(matched < 0.3 && none < 0.3, "matched {matched} m, no latency {none} m");
+    assert!(ignored > 5.0, "latency ignored: {ignored} m");
+    assert!(wrong_sign > 5.0, "wrong sign: {wrong_sign} m");
+}
+
+#[test]
+fn an_early_imu_is_matched_by_a_negative_offset() {
+    // The IMU stamps early: epochs set at step k are those of truth time k DT - 0.3.
+    let mut c = config(Mode::Loose);
+    c.imu_time_offset = -0.3;
+    let mut nav = Navigator::new(c).unwrap();
+    let steps = 6000;
+    for k in 0..steps {
+        let raw = (k % STEPS_PER_EPOCH == 0 && k >= 30).then(|| epoch((k - 30) as f64 * DT, 8));
+        nav.step(&imu(), &Aiding { zupt: false, pvt: None, raw });
+    }
+    let s = nav.solution();
+    let t = truth(steps as f64 * DT);
+    let de = (s.lon - t.pos.lon) * 6.378e6 * t.pos.lat.cos();
+    assert!(de.abs() < 0.3 && (s.lat - t.pos.lat).abs() * 6.378e6 < 0.3, "east error {de} m");
+}
+
+#[test]
+fn in_motion_alignment_takes_heading_position_and_velocity_from_the_gnss() {
+    let mut c = config(Mode::Loose);
+    c.align = Alignment::InMotion;
+    // Nonsense initial state: it must be ignored.
+    c.init.euler = Euler { roll: 0.3, pitch: -0.2, yaw: -2.0 };
+    c.init.pos.lat += 0.01;
+    c.init.v_ned *= 0.0;
+    let mut nav = Navigator::new(c).unwrap();
+    let mut handed_over = None;
+    for k in 0..4000 {
+        // The first epoch comes after 5 s.
+        let raw = (k % STEPS_PER_EPOCH == 0 && k >= 500).then(|| epoch(k as f64 * DT, 8));
+        let report = nav.step(&imu(), &Aiding { zupt: false, pvt: None, raw });
+        let s = nav.solution();
+        if handed_over.is_none() {
+            if report.events.iter().any(|e| e.contains("aligned in motion")) {
+                handed_over = Some((k, s));
+            } else {
+                assert_eq!(s.status, Status::Initializing, "step {k}");
+            }
+        }
+    }
+    let (k, s) = handed_over.expect("aligned");
+    assert_eq!(k, 500, "at the first epoch above align_speed");
+    let t = truth((k + 1) as f64 * DT);
+    let yaw_err = s.rpy.z - t.euler().yaw;
+    assert!(
+        yaw_err.abs() < 3.0 * s.att_sd.z && s.att_sd.z < 3f64.to_radians(),
+        "{yaw_err} vs {}",
+        s.att_sd.z
+    );
+    assert!((s.lat - t.pos.lat).abs() * 6.378e6 < 1.0 && (s.v_ned - t.v_ned).norm() < 0.2);
+    // Mechanized and aided from the hand-over on.
+    let end = nav.solution();
+    let t = truth(4000.0 * DT);
+    assert_eq!(end.status, Status::Aided);
+    assert!((end.lon - t.pos.lon).abs() * 6.378e6 * t.pos.lat.cos() < 1.0, "{}", end.lon - t.pos.lon);
+}
