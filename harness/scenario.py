@@ -38,16 +38,30 @@ def aided_inputs(
     raw: bool = True,
     pvt: bool = False,
     zupt: np.ndarray | None = None,
+    imu_latency: float = 0.0,
 ) -> StepInputs:
     """Per-step FMU inputs: the IMU increments, and from a `harness.gnss.GnssSimulation` the raw
     channels (`raw`) and/or the external receiver's PVT (`pvt`), held between epochs; `zupt` an
-    optional (N,) boolean of known-at-rest steps."""
+    optional (N,) boolean of known-at-rest steps.
+
+    `imu_latency` L (s, a multiple of the IMU interval): the IMU's time stamps are L late
+    against GNSS time, as the FMU's `imu_time_offset` describes. The IMU stream keeps the
+    truth's time (so the outputs are scored as usual) and each GNSS epoch of truth time t is
+    set L earlier, at t - L, where the IMU stream shows the samples measured L before; epochs
+    that would fall before the start are dropped."""
     n = tr.n_steps
+    lag = int(round(imu_latency / tr.dt_imu))
+    if abs(lag * tr.dt_imu - imu_latency) > 1e-9:
+        raise ValueError(
+            f"imu_latency {imu_latency} s is not a multiple of the IMU interval {tr.dt_imu} s"
+        )
     parts = [imu_only(dtheta, dvel, tr.dt_imu)]
-    if gnss is not None and raw:
-        parts.append(held_inputs(n, gnss.raw.index, gnss.raw.fmu_inputs()))
-    if gnss is not None and pvt:
-        parts.append(held_inputs(n, gnss.pvt.index, gnss.pvt.fmu_inputs()))
+    for use, meas in ((raw, getattr(gnss, "raw", None)), (pvt, getattr(gnss, "pvt", None))):
+        if gnss is not None and use:
+            index = np.asarray(meas.index, int) - lag
+            keep = index >= 0
+            values = {k: np.asarray(v)[keep] for k, v in meas.fmu_inputs().items()}
+            parts.append(held_inputs(n, index[keep], values))
     if zupt is not None:
         parts.append(StepInputs(dt=tr.dt_imu, boolean={"zupt": np.asarray(zupt, bool)[:n]}))
     return merge(tr.dt_imu, *parts)

@@ -35,18 +35,51 @@ Vector3 = tuple[float, float, float]
 class Disturbance:
     """Sinusoidal motion of a vehicle at rest on average.
 
+    Each field is one value per axis, (3,), or several sinusoids per axis, (K, 3), summed.
+
     Attributes:
-        sway_deg: amplitude of roll, pitch, yaw sway (deg): angle = nominal + A sin(2 pi f t).
+        sway_deg: amplitude of roll, pitch, yaw sway (deg): angle = nominal + A sin(2 pi f t + p).
         sway_hz: frequency of each sway (Hz).
         vibration_m: amplitude of the north, east, down vibration (m): displacement
-            A (1 - cos(2 pi f t)), so the IMU starts at the nominal position at rest.
+            A (cos p - cos(2 pi f t + p)), so the IMU starts at the nominal position.
         vibration_hz: frequency of each vibration (Hz).
+        sway_phase, vibration_phase: phases p (rad), 0 by default.
     """
 
-    sway_deg: Vector3 = (0.0, 0.0, 0.0)
-    sway_hz: Vector3 = (0.5, 0.4, 0.3)
-    vibration_m: Vector3 = (0.0, 0.0, 0.0)
-    vibration_hz: Vector3 = (2.0, 2.5, 3.0)
+    sway_deg: Any = (0.0, 0.0, 0.0)
+    sway_hz: Any = (0.5, 0.4, 0.3)
+    vibration_m: Any = (0.0, 0.0, 0.0)
+    vibration_hz: Any = (2.0, 2.5, 3.0)
+    sway_phase: Any = (0.0, 0.0, 0.0)
+    vibration_phase: Any = (0.0, 0.0, 0.0)
+
+
+def rocking(
+    rng: np.random.Generator,
+    accel_rms: float = 0.3,
+    rate_rms: float = 3e-3,
+    band_hz: tuple[float, float] = (1.0, 5.0),
+    components: int = 4,
+) -> Disturbance:
+    """Random rocking of a vehicle at rest, as people boarding a car cause: on every axis
+    `components` sinusoids at random frequencies in `band_hz` and random phases, scaled so the
+    specific-force disturbance has RMS `accel_rms` (m/s^2) and the angular rate `rate_rms`
+    (rad/s) per axis. Displacements and angles stay bounded (millimetres, tenths of mrad)."""
+    shape = (components, 3)
+    hz_v = rng.uniform(*band_hz, shape)
+    hz_s = rng.uniform(*band_hz, shape)
+    w_v, w_s = 2.0 * np.pi * hz_v, 2.0 * np.pi * hz_s
+    # Equal acceleration (rate) amplitude per sinusoid: RMS of the sum = a sqrt(K / 2).
+    a = accel_rms / np.sqrt(components / 2.0)
+    r = rate_rms / np.sqrt(components / 2.0)
+    return Disturbance(
+        sway_deg=np.degrees(r / w_s),
+        sway_hz=hz_s,
+        vibration_m=a / w_v**2,
+        vibration_hz=hz_v,
+        sway_phase=rng.uniform(0.0, 2.0 * np.pi, shape),
+        vibration_phase=rng.uniform(0.0, 2.0 * np.pi, shape),
+    )
 
 
 @dataclass(frozen=True)
@@ -146,21 +179,29 @@ def stationary_imu(
 
 def _sway(t: np.ndarray, euler0: np.ndarray, d: Disturbance) -> tuple[np.ndarray, np.ndarray]:
     """Euler angles and their rates (..., 3) at times t (...)."""
-    amp = np.radians(np.asarray(d.sway_deg))
-    omega = 2.0 * np.pi * np.asarray(d.sway_hz)
-    phase = t[..., None] * omega
-    return euler0 + amp * np.sin(phase), amp * omega * np.cos(phase)
+    amp, omega, p0 = _components(np.radians(np.asarray(d.sway_deg)), d.sway_hz, d.sway_phase)
+    phase = t[..., None, None] * omega + p0
+    return euler0 + np.sum(amp * np.sin(phase), axis=-2), np.sum(
+        amp * omega * np.cos(phase), axis=-2
+    )
+
+
+def _components(amp, hz, phase) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Amplitudes, angular frequencies and phases as (K, 3) arrays."""
+    amp = np.atleast_2d(np.asarray(amp, dtype=float))
+    omega = 2.0 * np.pi * np.broadcast_to(np.atleast_2d(np.asarray(hz, dtype=float)), amp.shape)
+    p0 = np.broadcast_to(np.atleast_2d(np.asarray(phase, dtype=float)), amp.shape)
+    return amp, omega, p0
 
 
 def _vibration(t: np.ndarray, d: Disturbance) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Displacement, velocity and acceleration (..., 3) in NED at times t (...)."""
-    amp = np.asarray(d.vibration_m, dtype=float)
-    omega = 2.0 * np.pi * np.asarray(d.vibration_hz)
-    phase = t[..., None] * omega
+    amp, omega, p0 = _components(d.vibration_m, d.vibration_hz, d.vibration_phase)
+    phase = t[..., None, None] * omega + p0
     return (
-        amp * (1.0 - np.cos(phase)),
-        amp * omega * np.sin(phase),
-        amp * omega**2 * np.cos(phase),
+        np.sum(amp * (np.cos(p0) - np.cos(phase)), axis=-2),
+        np.sum(amp * omega * np.sin(phase), axis=-2),
+        np.sum(amp * omega**2 * np.cos(phase), axis=-2),
     )
 
 

@@ -40,6 +40,8 @@ class AidedCase:
     gnss: GnssConfig = GnssConfig()
     source: str = "raw"  # "raw": the FMU's own fix / raw channels; "pvt": external gps_* inputs
     grade: str | None = None  # an IMU grade of harness.sensors.GRADES instead of Table II errors
+    imu_latency: float = 0.0  # the IMU's stamps this late against GNSS time (s)
+    offset_known: bool = True  # the FMU's imu_time_offset is set to the latency
 
 
 def imu_model(level: str, grade: str | None = None) -> ImuErrorModel:
@@ -91,10 +93,20 @@ def run_case(
     """Run one aided case; `gnss_sim` overrides the simulated GNSS (e.g. with an outage)."""
     dtheta, dvel, _, _ = corrupted_imu(tr, case.level, case.grade)
     sim = gnss_sim if gnss_sim is not None else simulate_gnss(tr, case.gnss, seed=GNSS_SEED)
-    inputs = aided_inputs(tr, dtheta, dvel, sim, raw=case.source == "raw", pvt=case.source == "pvt")
+    inputs = aided_inputs(
+        tr,
+        dtheta,
+        dvel,
+        sim,
+        raw=case.source == "raw",
+        pvt=case.source == "pvt",
+        imu_latency=case.imu_latency,
+    )
+    offset = case.imu_latency if case.offset_known else 0.0
     params = {
         "mode": MODES[case.mode],
         **filter_params(tr, case.level, case.gnss, case.grade),
+        **({"imu_time_offset": offset} if offset else {}),
         **(extra or {}),
     }
     name = name or f"{case.mode.lower()}_{case.level}"

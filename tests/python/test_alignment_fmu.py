@@ -1,5 +1,7 @@
 """Static alignment (align=1) through the FMU: leveling and gyrocompassing at two latitudes,
-within the theory's bounds for the sensor biases, and a clear status when the vehicle moves."""
+within the theory's bounds for the sensor biases, through rocking (a Monte Carlo of a
+navigation-grade IMU with an honest heading sigma), a clear status when the vehicle drives
+off, and the GNSS-only fix while aligning."""
 
 from __future__ import annotations
 
@@ -9,8 +11,11 @@ import numpy as np
 import pytest
 
 from harness.cosim import imu_only, run_fmu
-from harness.sensors import ImuErrorModel, stationary_imu
-from harness.sensors.stationary import Disturbance
+from harness.gnss import GnssConfig, simulate_gnss
+from harness.scenario import aided_inputs
+from harness.sensors import GRADES, ImuErrorModel, stationary_imu
+from harness.sensors.stationary import rocking
+from harness.study.synthetic import at_rest
 
 OMEGA_IE = 7.292115e-5
 G = 9.80665
@@ -68,13 +73,87 @@ def test_alignment_errors_are_within_the_bias_bounds(fmu_path, lat_deg):
     assert r["nav_sd_yaw"][k] < 3 * yaw_bound + 0.5
 
 
-def test_a_moving_vehicle_restarts_the_alignment_with_a_fault_status(fmu_path):
-    r = _align(fmu_path, 45.0, (0.0, 0.0, 10.0), disturbance=Disturbance(sway_deg=(3.0, 3.0, 5.0)))
-    k = int(ALIGN_S / 0.01)  # the output row after the step that closes the window
-    assert r.warnings >= 1
-    assert any("not at rest" in m for _, _, m in r.log)
-    assert r["nav_status"][k] == 3
-    assert np.all(r["nav_status"][k + 5 :] == 0), "still aligning: the window restarted"
+def test_driving_off_is_refused_and_the_alignment_restarts(fmu_path):
+    # At rest (rocking) for 30 s, then 1 m/s^2 forward: the window is refused as it happens.
+    dt = 0.01
+    s = stationary_imu(
+        math.radians(45.0),
+        0.3,
+        50.0,
+        np.radians((0.0, 0.0, 10.0)),
+        int(70 / dt),
+        dt,
+        disturbance=rocking(np.random.default_rng(5)),
+    )
+    dvel = s.dvel.copy()
+    dvel[3000:, 0] += 1.0 * dt
+    params = {"mode": 0, "align": 1, "align_time": ALIGN_S, "gravity_model": 0, "init_lat": 45.0}
+    r = run_fmu(fmu_path, params, imu_only(s.dtheta, dvel, dt))
+    assert r.warnings == 1, "reported once per episode of motion"
+    assert any("not at rest" in m and "sustained" in m for _, _, m in r.log), r.log
+    moved = np.flatnonzero(r["nav_status"] == 3)
+    assert 3000 < moved[0] < 3300, moved
+    assert np.all(r["nav_status"][moved[0] + 1 :] == 0), "still aligning: the window restarted"
+
+
+def test_rocking_navigation_grade_alignment_is_accurate_and_honest(fmu_path):
+    """24 draws: navigation-grade IMU, 45 deg latitude, 60 s at rest with people boarding
+    (0.3 m/s^2, 3 mrad/s RMS at 1-5 Hz), random heading. Every window completes; the heading
+    error is small and inside the reported 3 sigma, and the sigma is not inflated."""
+    dt, lat = 0.01, 45.0
+    imu = GRADES["navigation"]
+    errs, sds = [], []
+    for seed in range(24):
+        rng = np.random.default_rng(100 + seed)
+        euler = (rng.normal(0, 1.0), rng.normal(0, 1.0), rng.uniform(-180, 180))
+        s = stationary_imu(
+            math.radians(lat),
+            0.3,
+            50.0,
+            np.radians(euler),
+            int(61 / dt),
+            dt,
+            disturbance=rocking(rng),
+        )
+        out = imu.apply(s.dtheta, s.dvel, dt, rng)
+        params = {
+            "mode": 0,
+            "align": 1,
+            "align_time": ALIGN_S,
+            "gravity_model": 0,
+            "init_lat": lat,
+            "init_lon": math.degrees(0.3),
+            "init_alt": 50.0,
+            **imu.fmu_parameters(),
+        }
+        r = run_fmu(fmu_path, params, imu_only(out.dtheta, out.dvel, dt))
+        k = int(ALIGN_S / dt)
+        assert r["nav_status"][k - 1] == 0 and r["nav_status"][k] != 0, f"draw {seed} did not align"
+        true_yaw = math.degrees(s.euler[k, 2])
+        errs.append((r["nav_yaw"][k] - true_yaw + 180.0) % 360.0 - 180.0)
+        sds.append(r["nav_sd_yaw"][k])
+    errs, sds = np.array(errs), np.array(sds)
+    rms = float(np.sqrt(np.mean(errs**2)))
+    inside = float(np.mean(np.abs(errs) <= 3 * sds))
+    normalized = float(np.sqrt(np.mean((errs / sds) ** 2)))
+    print(
+        f"heading error RMS {rms:.4f} deg, sigma {np.mean(sds):.4f} deg, inside 3 sigma "
+        f"{inside:.0%}, normalized RMS {normalized:.2f}"
+    )
+    assert rms <= 0.5 and inside >= 0.95 and normalized > 0.3, (errs, sds)
+
+
+def test_the_gnss_only_fix_is_output_while_aligning(fmu_path):
+    tr = at_rest(45.0, 10.0, 100.0, (0.0, 0.0, 30.0), 20.0)
+    sim = simulate_gnss(tr, GnssConfig(), seed=3)
+    inputs = aided_inputs(tr, tr.dtheta, tr.dvel, sim)
+    params = {"mode": 3, "align": 1, "align_time": 60.0, "gravity_model": 0, "init_lat": 45.0}
+    r = run_fmu(fmu_path, params, inputs)
+    assert np.all(r["nav_status"][1:] == 0), "still aligning"
+    valid = r["gnss_valid"].astype(bool)
+    assert valid.sum() > 0.8 * len(valid), "a fix at every epoch"
+    north = np.radians(r["gnss_lat"][valid] - 45.0) * 6.37e6
+    assert np.all(np.abs(north) < 30.0) and np.all(r["gnss_sats"][valid] >= 4)
 
 
 def test_a_nan_sample_during_alignment_is_refused_and_alignment_still_succeeds(fmu_path):
