@@ -106,3 +106,58 @@ impl Timing {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::attitude::Quat;
+    use crate::earth::Geodetic;
+    use crate::navigator::inputs::PvtFix;
+    use nalgebra::Vector3;
+
+    fn state(v_north: f64) -> NavState {
+        NavState {
+            pos: Geodetic::new(0.5, 0.2, 0.0),
+            v_ned: Vector3::new(v_north, 0.0, 0.0),
+            q_nb: Quat::identity(),
+        }
+    }
+
+    #[test]
+    fn a_late_velocity_is_moved_forward_by_the_ins_velocity_change() {
+        // Accelerating north at 2 m/s^2; the receiver's velocity is 0.13 s old.
+        let mut t = Timing::new(0.0, 0.13);
+        let dt = 0.01;
+        for k in 0..100 {
+            t.record(k as f64 * dt, &state(2.0 * k as f64 * dt), dt);
+        }
+        let now = 0.99;
+        let pvt = PvtFix {
+            pos: Geodetic::new(0.5, 0.2, 0.0),
+            v_ned: Vector3::new(2.0 * (now - 0.13), 0.0, 0.0),
+            sd: [0.0; 3],
+        };
+        let mut a = Aiding { zupt: false, pvt: Some(pvt), raw: None };
+        t.compensate_velocity(&mut a, now, &state(2.0 * now));
+        assert!((a.pvt.unwrap().v_ned.x - 2.0 * now).abs() < 1e-9, "{}", a.pvt.unwrap().v_ned.x);
+    }
+
+    #[test]
+    fn a_positive_offset_delays_a_measurement_by_the_offset() {
+        let mut t = Timing::new(0.3, 0.0);
+        let pvt = PvtFix { pos: Geodetic::new(0.5, 0.2, 0.0), v_ned: Vector3::zeros(), sd: [0.0; 3] };
+        let dt = 0.01;
+        let mut fused_at = None;
+        for k in 0..100 {
+            let set =
+                if k == 10 { Aiding { zupt: false, pvt: Some(pvt), raw: None } } else { Aiding::default() };
+            let (due, at) = t.due(&set, k as f64 * dt, dt);
+            assert!(at.is_none());
+            if due.pvt.is_some() {
+                assert!(fused_at.is_none(), "fused once");
+                fused_at = Some(k);
+            }
+        }
+        assert_eq!(fused_at, Some(40));
+    }
+}
