@@ -6,7 +6,7 @@ use super::engine::{Navigator, StepReport};
 use super::filter::Filter;
 use super::in_motion::track_sd;
 use super::phase::{Aligning, GnssSeen, Phase};
-use crate::earth::{Geodetic, Radii};
+use crate::earth::{gravity_ned, Geodetic, Radii};
 use crate::filter::layout::{POS, VEL};
 use crate::ins::{NavState, Strapdown};
 use nalgebra::Vector3;
@@ -27,7 +27,7 @@ impl Navigator {
     /// Start navigating from the GNSS fix `g`, whose horizontal speed reached `align_speed`.
     pub(super) fn hand_over_in_motion(&mut self, g: &GnssSeen, report: &mut StepReport) {
         let Phase::Aligning(Aligning::InMotion(m)) = &self.phase else { return };
-        let q_nb = m.attitude(&g.v_ned);
+        let q_nb = m.attitude(&g.v_ned, &gravity_ned(self.config.gravity, &g.pos));
         // The IMU is the lever arm behind the antenna.
         let d = q_nb * self.config.lever_arm;
         let r = Radii::at(g.pos.lat);
@@ -38,9 +38,11 @@ impl Navigator {
         );
         self.ins = Strapdown::new(NavState { pos, v_ned: g.v_ned, q_nb }, self.config.gravity);
         let s = &self.config.sensors;
-        let tilt = match m.since_level() {
-            Some(t) => (s.accel_bias_sd / 9.8).hypot(s.gyro_bias_sd * t).max(s.accel_noise / 9.8),
-            None => UNLEVELED_TILT_SD,
+        let tilt = match (m.since_level(), m.leveled_in_motion()) {
+            (Some(t), _) => (s.accel_bias_sd / 9.8).hypot(s.gyro_bias_sd * t).max(s.accel_noise / 9.8),
+            // The GNSS acceleration: two velocities' noise over the interval.
+            (None, Some(dt)) => (s.accel_bias_sd / 9.8).hypot(2f64.sqrt() * g.vel_sd / (dt * 9.8)),
+            (None, None) => UNLEVELED_TILT_SD,
         };
         let yaw = track_sd(&g.v_ned, g.vel_sd);
         match &mut self.bank {

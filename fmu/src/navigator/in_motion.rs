@@ -31,6 +31,13 @@ pub struct InMotion {
     block: (Vector3<f64>, Vector3<f64>, f64),
     /// Seconds since the last leveling at rest (`None`: never leveled).
     since_level: Option<f64>,
+    /// Specific-force increment (level frame) and time since the last GNSS fix.
+    since_fix: (Vector3<f64>, f64),
+    /// The last GNSS velocity.
+    last_fix: Option<Vector3<f64>>,
+    /// Over the last interval between two fixes: the mean specific force (level frame), the
+    /// GNSS acceleration (NED) and the interval's length.
+    between_fixes: Option<(Vector3<f64>, Vector3<f64>, f64)>,
 }
 
 impl Default for InMotion {
@@ -39,6 +46,9 @@ impl Default for InMotion {
             q_bl: Quat::identity(),
             block: (Vector3::zeros(), Vector3::zeros(), 0.0),
             since_level: None,
+            since_fix: (Vector3::zeros(), 0.0),
+            last_fix: None,
+            between_fixes: None,
         }
     }
 }
@@ -49,6 +59,8 @@ impl InMotion {
     pub fn add(&mut self, inc: &ImuIncrement, moving: bool) {
         let dv = self.q_bl * (inc.dvel + 0.5 * inc.dtheta.cross(&inc.dvel));
         self.q_bl *= quat_from_rotvec(&inc.dtheta);
+        self.since_fix.0 += dv;
+        self.since_fix.1 += inc.dt;
         self.block.0 += dv;
         self.block.1 += inc.dtheta;
         self.block.2 += inc.dt;
@@ -79,13 +91,51 @@ impl InMotion {
         }
     }
 
-    /// The body attitude (body to NED) whose heading is the GNSS track `v_ned`.
-    pub fn attitude(&self, v_ned: &Vector3<f64>) -> Quat {
+    /// A GNSS fix with velocity `v_ned` (NED, m/s) at the start of this step.
+    pub fn on_fix(&mut self, v_ned: &Vector3<f64>) {
+        let (sum, len) = std::mem::replace(&mut self.since_fix, (Vector3::zeros(), 0.0));
+        if let Some(last) = self.last_fix.filter(|_| len > 0.0) {
+            self.between_fixes = Some((sum / len, (v_ned - last) / len, len));
+        }
+        self.last_fix = Some(*v_ned);
+    }
+
+    /// True when roll and pitch are known: leveled at rest, or specific force and GNSS
+    /// acceleration seen over an interval between two fixes.
+    pub fn can_level(&self) -> bool {
+        self.since_level.is_some() || self.between_fixes.is_some()
+    }
+
+    /// The body attitude (body to NED) whose heading is the GNSS track `v_ned`. Never at rest,
+    /// the tilt is corrected so the mean specific force between the last two fixes matches
+    /// the GNSS acceleration minus gravity `g_n`.
+    pub fn attitude(&self, v_ned: &Vector3<f64>, g_n: &Vector3<f64>) -> Quat {
         let c_bl = self.q_bl.to_rotation_matrix().into_inner();
         let e = euler_from_dcm(&c_bl);
         let track = v_ned.y.atan2(v_ned.x);
-        let c = dcm_from_euler(&Euler { yaw: track, ..e });
+        let mut c = dcm_from_euler(&Euler { yaw: track, ..e });
+        if let (None, Some((f_l, a_n, _))) = (self.since_level, self.between_fixes) {
+            let f_b = c_bl.transpose() * f_l;
+            let expected = (a_n - g_n).normalize();
+            // Turn the tilt onto the expected specific force, keeping the track's heading:
+            // each pass's heading change is second order, a few passes converge.
+            for _ in 0..10 {
+                let measured = (c * f_b).normalize();
+                let axis = measured.cross(&expected);
+                if axis.norm() == 0.0 {
+                    break;
+                }
+                let angle = axis.norm().atan2(measured.dot(&expected));
+                c = quat_from_rotvec(&(axis.normalize() * angle)).to_rotation_matrix().into_inner() * c;
+                c = dcm_from_euler(&Euler { yaw: track, ..euler_from_dcm(&c) });
+            }
+        }
         Quat::from_rotation_matrix(&Rotation3::from_matrix_unchecked(c))
+    }
+
+    /// The interval (s) between the two fixes that leveled the attitude in motion, if they did.
+    pub fn leveled_in_motion(&self) -> Option<f64> {
+        self.between_fixes.filter(|_| self.since_level.is_none()).map(|b| b.2)
     }
 
     /// Seconds since the last leveling at rest, `None` if it never was at rest.
@@ -93,6 +143,10 @@ impl InMotion {
         self.since_level
     }
 }
+
+#[cfg(test)]
+#[path = "in_motion_tests.rs"]
+mod motion_tests;
 
 /// 1-sigma (rad) of the track heading from a velocity `v_ned` with per-axis 1-sigma `vel_sd`.
 pub fn track_sd(v_ned: &Vector3<f64>, vel_sd: f64) -> f64 {
@@ -108,7 +162,8 @@ mod tests {
     fn track_heading_and_its_sigma() {
         let m = InMotion::default();
         let v = Vector3::new(-3.0, 3.0, 0.0);
-        let e = euler_from_dcm(&m.attitude(&v).to_rotation_matrix().into_inner());
+        let e =
+            euler_from_dcm(&m.attitude(&v, &Vector3::new(0.0, 0.0, 9.8)).to_rotation_matrix().into_inner());
         assert!((e.yaw - 135f64.to_radians()).abs() < 1e-12);
         let sd = track_sd(&v, 0.1);
         assert!((sd - (0.1 / 18f64.sqrt()).hypot(SIDESLIP_SD)).abs() < 1e-15);
@@ -126,7 +181,9 @@ mod tests {
             let f = c_nb * (shake - Vector3::new(0.0, 0.0, 9.80));
             m.add(&ImuIncrement::from_rates(Vector3::zeros(), f, dt), false);
         }
-        let got = euler_from_dcm(&m.attitude(&Vector3::new(1.0, 0.0, 0.0)).to_rotation_matrix().into_inner());
+        let g = Vector3::new(0.0, 0.0, 9.8);
+        let got =
+            euler_from_dcm(&m.attitude(&Vector3::new(1.0, 0.0, 0.0), &g).to_rotation_matrix().into_inner());
         assert!((got.roll - e.roll).abs() < 5e-3 && (got.pitch - e.pitch).abs() < 5e-3, "{got:?}");
         assert_eq!(m.since_level(), Some(0.0));
     }

@@ -29,7 +29,7 @@ pub enum Aligning {
     /// A static window (`align=1`).
     Static(Aligner),
     /// Leveling and waiting for the GNSS track (`align=2`).
-    InMotion(InMotion),
+    InMotion(Box<InMotion>),
 }
 
 /// A GNSS position and velocity seen while aligning, with their 1-sigma.
@@ -50,7 +50,7 @@ impl Phase {
     pub fn start(align: Alignment, align_time: f64) -> Phase {
         match align {
             Alignment::None => Phase::Navigating,
-            Alignment::InMotion => Phase::Aligning(Aligning::InMotion(InMotion::default())),
+            Alignment::InMotion => Phase::Aligning(Aligning::InMotion(Box::default())),
             Alignment::Static => Phase::Aligning(Aligning::Static(Aligner::with_capacity(align_time, false))),
         }
     }
@@ -69,7 +69,11 @@ impl Navigator {
         let seen = self.gnss_while_aligning(aiding, report);
         let speed = seen.map(|g| g.v_ned.xy().norm());
         if let Phase::Aligning(Aligning::InMotion(m)) = &mut self.phase {
-            if let Some(g) = seen.filter(|g| g.v_ned.xy().norm() >= self.config.align_speed) {
+            if let Some(g) = &seen {
+                m.on_fix(&g.v_ned);
+            }
+            let fast = seen.filter(|g| g.v_ned.xy().norm() >= self.config.align_speed);
+            if let Some(g) = fast.filter(|_| m.can_level()) {
                 self.hand_over_in_motion(&g, report);
                 return true;
             }
