@@ -37,12 +37,12 @@ impl<const N: usize> Measurement<N> for NonHolonomic {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::measure::testing::{check_h, context};
+    use crate::measure::testing::{check_h, context, no_bias};
 
     #[test]
     fn rows_match_finite_differences_and_the_residual_is_the_body_velocity() {
         let ctx = context();
-        check_h::<18>(&NonHolonomic { sd: 0.1 }, &ctx, 1e-6);
+        check_h::<18, _>(&NonHolonomic { sd: 0.1 }, &ctx, 1e-6, &no_bias);
         let mut out = ObsList::<29>::new();
         NonHolonomic { sd: 0.2 }.observe(&ctx, &mut out);
         let v_b = ctx.state.q_nb.inverse() * ctx.state.v_ned;
