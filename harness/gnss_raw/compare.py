@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from harness.gnss.geodesy import ecef_to_ned_matrix, geodetic_to_ecef
+from harness.geodesy import ecef_to_ned_matrix, geodetic_to_ecef
 
 
 def ned_errors(lat, lon, h, ref_lat, ref_lon, ref_h) -> np.ndarray:

@@ -16,7 +16,7 @@ import numpy as np
 
 from harness.cosim import CosimRun, imu_only, run_fmu
 from harness.cosim.held import merge
-from harness.gnss.geodesy import ecef_to_geodetic
+from harness.geodesy import ecef_to_geodetic
 from harness.gnss_raw.fmu_feed import epoch_steps, gnss_inputs
 from harness.gnss_raw.pipeline import FrontEnd
 from harness.sensors.stationary import stationary_imu

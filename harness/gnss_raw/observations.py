@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from harness.gnss.geodesy import ecef_to_geodetic, elevation_azimuth, rotate_z
+from harness.geodesy import ecef_to_geodetic, elevation_azimuth, rotate_z
 from harness.gnss.least_squares import solve_fix
 from harness.gnss_raw.doppler import pseudorange_rate
 from harness.gnss_raw.drops import DropCounter

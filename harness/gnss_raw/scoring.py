@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from harness.gnss.geodesy import geodetic_to_ecef, rotate_z
+from harness.geodesy import geodetic_to_ecef, rotate_z
 from harness.gnss_raw.compare import ErrorSummary, ned_errors
 from harness.gnss_raw.gnss_only import FmuFixes
 from harness.gnss_raw.orbit import OMEGA_E

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from harness.cosim import run_fmu
-from harness.gnss.geodesy import ecef_to_geodetic
+from harness.geodesy import ecef_to_geodetic
 from harness.gnss.least_squares import solve_fix
 from harness.gnss_raw.compare import ErrorSummary, ned_errors
 from harness.gnss_raw.fmu_feed import channel_values

@@ -12,13 +12,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from harness.geodesy import ecef_to_geodetic, elevation_azimuth
 from harness.gnss import GnssConfig, nominal_constellation
 from harness.gnss.antenna import antenna_states
 from harness.gnss.channels import satellite_limit
 from harness.gnss.clock import simulate_clock
 from harness.gnss.constants import N_CHANNELS
 from harness.gnss.errors import gauss_markov, iono_obliquity, tropo_mapping
-from harness.gnss.geodesy import ecef_to_geodetic, elevation_azimuth
 from harness.gnss.least_squares import FixStatus, LsqFix, solve_fix
 from harness.gnss.light_time import range_rate, solve_light_time
 from harness.gnss.measurements import gnss_epoch_indices, spawn_generators
