@@ -2,6 +2,8 @@
 //! increments.
 
 #[cfg(test)]
+mod flight_tests;
+#[cfg(test)]
 mod motion_tests;
 mod state;
 mod strapdown;
