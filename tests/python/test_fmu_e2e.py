@@ -22,9 +22,9 @@ def test_error_free_free_inertial_follows_jsbsim_truth(fmu_path, short_flight):
     assert r.run.warnings == 0
     assert np.max(r.errors.horizontal) < 1.0
     assert np.max(np.abs(r.errors.pos_ned[:, 2])) < 3.0
-    # The bound is far from what the mechanization achieves; a broken coning, sculling or
-    # Earth-rate term shows up as metres, so check it is really small.
-    assert np.max(r.errors.horizontal) < 0.05
+    # The mechanization keeps this short flight within 3.5 mm; without the coning and sculling
+    # terms it is 22 mm off, and a broken Earth-rate term shows up as metres.
+    assert np.max(r.errors.horizontal) < 0.01
 
 
 def test_rate_inputs_give_the_same_navigation_as_increments(fmu_path, short_flight):
