@@ -65,6 +65,8 @@ fn an_early_imu_is_matched_by_a_negative_offset() {
 fn in_motion_alignment_takes_heading_position_and_velocity_from_the_gnss() {
     let mut c = config(Mode::Loose);
     c.align = Alignment::InMotion;
+    // A land vehicle (the constraint on): its heading is its track within a degree or two.
+    c.nhc_sd = Some(0.1);
     // Nonsense initial state: it must be ignored.
     c.init.euler = Euler { roll: 0.3, pitch: -0.2, yaw: -2.0 };
     c.init.pos.lat += 0.01;

@@ -4,7 +4,7 @@
 use super::bank::Bank;
 use super::engine::{Navigator, StepReport};
 use super::filter::Filter;
-use super::in_motion::track_sd;
+use super::in_motion::{track_sd, FREE_BODY_SIDESLIP_SD, SIDESLIP_SD};
 use super::phase::{Aligning, GnssSeen, Phase};
 use crate::earth::{gravity_ned, Geodetic, Radii};
 use crate::filter::layout::{POS, VEL};
@@ -44,7 +44,9 @@ impl Navigator {
             (None, Some(dt)) => (s.accel_bias_sd / 9.8).hypot(2f64.sqrt() * g.vel_sd / (dt * 9.8)),
             (None, None) => UNLEVELED_TILT_SD,
         };
-        let yaw = track_sd(&g.v_ned, g.vel_sd);
+        // A land vehicle follows its track (the constraint says so); anything else may not.
+        let sideslip = if self.config.nhc_sd.is_some() { SIDESLIP_SD } else { FREE_BODY_SIDESLIP_SD };
+        let yaw = track_sd(&g.v_ned, g.vel_sd, sideslip);
         match &mut self.bank {
             Bank::Loose(f) => reset_pos_vel(f, &g.pos_sd, g.vel_sd),
             Bank::Tight(f) => reset_pos_vel(f, &g.pos_sd, g.vel_sd),

@@ -14,9 +14,14 @@ use nalgebra::{Rotation3, Vector3};
 
 /// Leveling block at rest (s).
 pub const LEVEL_BLOCK: f64 = 1.0;
-/// 1-sigma allowance for the angle between the body x axis and the velocity (rad): a car's
-/// sideslip in ordinary driving stays within a degree or two.
+/// 1-sigma allowance for the angle between the body x axis and the velocity (rad) of a land
+/// vehicle (the `nhc` constraint is on): a car's sideslip in ordinary driving stays within a
+/// degree or two.
 pub const SIDESLIP_SD: f64 = 0.026;
+/// The same allowance for a body the constraint does not hold (rad): an aircraft crabbing in
+/// wind, a handheld or carried IMU (a walker's phone points 10-30 deg off the walking course);
+/// the filter refines the heading from the accelerations from there.
+pub const FREE_BODY_SIDESLIP_SD: f64 = 0.35;
 /// Largest change of the block mean specific force from gravity at rest (m/s^2).
 const REST_FORCE: f64 = 0.3;
 /// Largest mean angular rate of a block at rest (rad/s).
@@ -148,10 +153,11 @@ impl InMotion {
 #[path = "in_motion_tests.rs"]
 mod motion_tests;
 
-/// 1-sigma (rad) of the track heading from a velocity `v_ned` with per-axis 1-sigma `vel_sd`.
-pub fn track_sd(v_ned: &Vector3<f64>, vel_sd: f64) -> f64 {
+/// 1-sigma (rad) of the heading taken from the track of a velocity `v_ned` with per-axis
+/// 1-sigma `vel_sd`, for a body whose x axis may be `sideslip_sd` (rad, 1-sigma) off its track.
+pub fn track_sd(v_ned: &Vector3<f64>, vel_sd: f64, sideslip_sd: f64) -> f64 {
     let speed = v_ned.xy().norm().max(1e-3);
-    (vel_sd / speed).hypot(SIDESLIP_SD).min(std::f64::consts::PI)
+    (vel_sd / speed).hypot(sideslip_sd).min(std::f64::consts::PI)
 }
 
 #[cfg(test)]
@@ -165,7 +171,9 @@ mod tests {
         let e =
             euler_from_dcm(&m.attitude(&v, &Vector3::new(0.0, 0.0, 9.8)).to_rotation_matrix().into_inner());
         assert!((e.yaw - 135f64.to_radians()).abs() < 1e-12);
-        let sd = track_sd(&v, 0.1);
+        let sd = track_sd(&v, 0.1, SIDESLIP_SD);
+        // A body that need not follow its track (no land-vehicle constraint) is told so.
+        assert!((track_sd(&v, 0.1, FREE_BODY_SIDESLIP_SD) - FREE_BODY_SIDESLIP_SD).abs() < 1e-3);
         assert!((sd - (0.1 / 18f64.sqrt()).hypot(SIDESLIP_SD)).abs() < 1e-15);
     }
 
