@@ -121,13 +121,12 @@ def test_config_errors_name_file_and_key(tmp_path):
 
 # --- the walk (data/walk_0827), a real log ------------------------------------------------
 WALK = "data/walk_0827"
-#: The full run (`python -m harness replay data/walk_0827 --outside auto`, outages 40:15:45,
-#: the FMU's own mounting and per-fix sigmas, alignment by the harness): outage 1 ends 1.20 m
-#: off, outside the outages at most 0.22 m (walking starts at 11 s), 97 % of outage epochs
-#: inside 3 sigma. The first 60 s hold that outage whole, so the slice must give the same
-#: figures; the bounds leave room for a better filter, not for a broken one (a wrong mounting
-#: sign or clock gives metres to tens of metres).
-FULL_OUTAGE_END, FULL_OUTSIDE_MAX = 1.20, 0.222
+#: The full run (`python -m harness replay data/walk_0827`, outages 40:15:45, the FMU's own
+#: mounting, in-motion alignment and per-fix sigmas): outage 1 ends 6.80 m off, outside the
+#: outages at most 0.026 m, 100 % of outage epochs inside 3 sigma. The first 60 s hold that
+#: outage whole, so the slice must give the same figures; the bounds leave room for a better
+#: filter, not for a broken one (a wrong mounting gives hundreds of metres).
+FULL_OUTAGE_END, FULL_OUTSIDE_MAX = 6.80, 0.026
 
 
 @pytest.fixture(scope="module")
@@ -147,7 +146,7 @@ def test_walk_slice_regression(walk_slice):
     assert f["outage_end_h_max"] < 1.5 * FULL_OUTAGE_END
     assert f["outside_h_max"] < 2.0 * FULL_OUTSIDE_MAX
     assert f["inside_3sigma"] >= 0.9
-    assert f["reference_epochs"] > 200
+    assert f["reference_epochs"] > 150  # after the alignment (14.5 s)
 
 
 def test_walk_through_gpsins_hil_gives_the_same_outputs(fmu_path, walk_slice):
