@@ -42,6 +42,7 @@ class AidedCase:
     grade: str | None = None  # an IMU grade of harness.sensors.GRADES instead of Table II errors
     imu_latency: float = 0.0  # the IMU's stamps this late against GNSS time (s)
     offset_known: bool = True  # the FMU's imu_time_offset is set to the latency
+    offset_estimated: bool = False  # ... or to its estimate from the data (harness.time_offset)
 
 
 def imu_model(level: str, grade: str | None = None) -> ImuErrorModel:
@@ -104,6 +105,8 @@ def run_case(
         imu_latency=case.imu_latency,
     )
     offset = case.imu_latency if case.offset_known else 0.0
+    if case.offset_estimated:
+        offset = estimated_imu_offset(tr, dvel, sim, case.imu_latency)
     params = {
         "mode": MODES[case.mode],
         **filter_params(tr, case.level, case.gnss, case.grade),
@@ -113,3 +116,17 @@ def run_case(
     name = name or f"{case.mode.lower()}_{case.level}"
     lab = {"case": "all_errors", "level": case.level, "mode": case.mode, **(labels or {})}
     return run_and_score(fmu, tr, name, params, inputs, labels=lab, progress=progress)
+
+
+def estimated_imu_offset(tr: Trajectory, dvel: np.ndarray, sim, imu_latency: float) -> float:
+    """The IMU's time offset as a user would find it: from the IMU increments and the receiver's
+    velocities as the host has them (each fix set `imu_latency` early, as `aided_inputs` does),
+    by `harness.time_offset.imu_offset`."""
+    from harness.time_offset import imu_offset
+
+    lag = int(round(imu_latency / tr.dt_imu))
+    index = np.asarray(sim.pvt.index, int) - lag
+    keep = index >= 0
+    v = np.asarray(sim.pvt.v_ned)[keep]
+    imu_t = np.arange(len(dvel) + 1) * tr.dt_imu
+    return imu_offset(imu_t, dvel, index[keep] * tr.dt_imu, v)
