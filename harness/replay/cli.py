@@ -12,17 +12,22 @@ import json
 from dataclasses import replace
 from pathlib import Path
 
+from harness.interface import add_fmu_argument
 from harness.logs import LogError
 from harness.replay.config import ConfigError, load_config
-
-DEFAULT_FMU = Path("target/fmu/gpsins.fmu")
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     """Add the `replay` command to the harness CLI."""
     p = subparsers.add_parser("replay", help="a real sensor log through the FMU, scored")
     p.add_argument("dataset", help="a data set folder (with replay.toml) or its .toml")
-    p.add_argument("--fmu", default=str(DEFAULT_FMU), help="FMU archive (default %(default)s)")
+    add_fmu_argument(p)
+    p.add_argument(
+        "--estimate-offset",
+        action="store_true",
+        help="estimate the IMU's time offset against GNSS time from the data "
+        "(harness.time_offset) and run with it as imu_time_offset",
+    )
     p.add_argument(
         "--outage",
         default=None,
@@ -73,6 +78,10 @@ def cmd_replay(args: argparse.Namespace) -> int:
             return 0
         from harness.replay.outside import PARTS, missing_features
 
+        if args.estimate_offset:
+            offset = estimate_offset(cfg)
+            print(f"note: IMU time offset estimated from the data: {offset:+.3f} s")
+            cfg = replace(cfg, parameters={**cfg.parameters, "imu_time_offset": round(offset, 3)})
         outside = {"off": frozenset(), "on": PARTS}.get(args.outside)
         if outside is None:
             outside = missing_features(args.fmu)
@@ -88,3 +97,23 @@ def cmd_replay(args: argparse.Namespace) -> int:
     page = write_report(args.out, replay, s)
     print(f"report: {page}")
     return 0
+
+
+def estimate_offset(cfg) -> float:
+    """The IMU's time offset against GNSS time of the data set `cfg` (s, positive when the IMU's
+    stamps are late), from its IMU samples and its receiver's velocities. It needs manoeuvres
+    the receiver's rate resolves (turns, starts, stops); a walker's steps, faster than half a
+    4 Hz receiver's rate, are not: check the estimate against what the log's clock says."""
+    import numpy as np
+
+    from harness.replay.sources import load_sources
+    from harness.time_offset import imu_offset
+
+    src = load_sources(cfg)
+    t = src.imu_gpst
+    dvel = src.imu.accel[:-1] * np.diff(t)[:, None]
+    g = src.gnss
+    v_ned = np.column_stack([g.vel[:, 0], g.vel[:, 1], -g.vel[:, 2]])
+    # The receiver's velocities are `gps_vel_latency` older than its fixes' time tags.
+    latency = float(cfg.parameters.get("gps_vel_latency", 0.0))
+    return imu_offset(t, dvel, g.time - latency, v_ned)
