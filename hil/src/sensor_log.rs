@@ -1,7 +1,8 @@
-//! The recorded sensor log: a CSV file parsed whole before the first step.
+//! The recorded sensor log: a CSV file parsed whole before the first step (records split by
+//! the csv crate, which replaced a hand-written line splitter).
 //!
 //! Format. A header line of column names, then one row per communication point, fields
-//! separated by commas (no quoting; blank lines and lines starting with `#` are skipped):
+//! separated by commas (CSV quoting allowed; blank lines and lines starting with `#` are skipped):
 //! - `time` (first column, required): the communication point t in seconds, strictly increasing.
 //! - `step_size` (optional second column): the communication step h taken from this row. With
 //!   it, a master that steps with a fixed h can be replayed bit for bit (t + h need not be
@@ -80,13 +81,26 @@ impl SensorLog {
     /// Parse log text; `path` only names the file in errors.
     pub fn parse(text: &str, md: &ModelDescription, path: &Path) -> Result<SensorLog> {
         let at = |line: usize, message: String| Error::Log { path: PathBuf::from(path), line, message };
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .map(|(i, l)| (i + 1, l.trim_end_matches('\r')))
-            .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-        let (header_line, header) = lines.next().ok_or_else(|| at(1, "the log is empty".into()))?;
-        let columns: Vec<&str> = header.split(',').map(str::trim).collect();
+        // The csv crate splits the records (CR LF or LF, `#` comment lines, blank lines, rows
+        // of any length); what a field means is checked here, with the record's line.
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .comment(Some(b'#'))
+            .trim(csv::Trim::All)
+            .from_reader(text.as_bytes());
+        let mut records = reader.records().filter_map(|r| match r {
+            Ok(rec) if rec.iter().all(str::is_empty) => None,
+            Ok(rec) => Some(Ok((rec.position().map_or(0, |p| p.line() as usize), rec))),
+            Err(e) => Some(Err(e)),
+        });
+        let csv_error = |e: csv::Error| {
+            let line = e.position().map_or(0, |p| p.line() as usize);
+            at(line, format!("unreadable CSV: {e}"))
+        };
+        let (header_line, header) =
+            records.next().transpose().map_err(csv_error)?.ok_or_else(|| at(1, "the log is empty".into()))?;
+        let columns: Vec<&str> = header.iter().collect();
         if columns[0] != TIME {
             return Err(at(header_line, format!("the first column must be `{TIME}`, not {:?}", columns[0])));
         }
@@ -96,7 +110,8 @@ impl SensorLog {
         let binding =
             Binding::resolve(md, names, Role::Input, "column").map_err(|e| at(header_line, e.to_string()))?;
 
-        let estimate = text.len() / header.len().max(1) + 2;
+        let header_len = text.lines().find(|l| !l.trim().is_empty()).map_or(1, str::len);
+        let estimate = text.len() / header_len.max(1) + 2;
         let mut log = SensorLog {
             time: Vec::with_capacity(estimate),
             step: Vec::with_capacity(estimate),
@@ -108,11 +123,12 @@ impl SensorLog {
         let mut given_steps: Vec<f64> = Vec::with_capacity(if has_step { estimate } else { 0 });
         let mut row_lines: Vec<usize> = Vec::with_capacity(estimate);
         let mut short_row: Option<usize> = None;
-        for (line, text) in lines {
+        for record in records {
+            let (line, record) = record.map_err(csv_error)?;
             if let Some(short) = short_row {
                 return Err(at(short, "only the last row may leave its inputs empty".into()));
             }
-            let fields: Vec<&str> = text.split(',').map(str::trim).collect();
+            let fields: Vec<&str> = record.iter().collect();
             let t = fields[0]
                 .parse::<f64>()
                 .ok()
@@ -284,6 +300,9 @@ mod tests {
         assert_eq!((full.steps(), full.real.as_slice()), (2, &[1.0, 2.0][..]));
         let time_only = parse("time,u\n0,1\n1\n").unwrap();
         assert_eq!(time_only.steps(), 1);
+        // CSV as spreadsheets write it: quoted fields.
+        let quoted = parse("\"time\",\"u\"\n0,\"1.5\"\n1,\n").unwrap();
+        assert_eq!((quoted.steps(), quoted.row(0).real), (1, &[1.5][..]));
     }
 
     #[test]
