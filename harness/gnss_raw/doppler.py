@@ -7,7 +7,8 @@ satellite clock drift is then removed as from the pseudorange: prr + c * d(dt_sv
 
 from __future__ import annotations
 
-C = 299792458.0
+from harness.gnss.constants import C
+
 #: GPS L1 carrier frequency (Hz).
 F_L1 = 1575.42e6
 #: GPS L1 wavelength (m).

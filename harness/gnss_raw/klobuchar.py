@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import math
 
+from harness.gnss.constants import C
 from harness.gnss_raw.lnav import PI_SC
 
-C = 299792458.0
 #: (alpha, beta) used when the log has no ionosphere page (RTKLIB's default set).
 DEFAULT_COEFFICIENTS = (
     (0.1118e-07, -0.7451e-08, -0.5961e-07, 0.1192e-06),

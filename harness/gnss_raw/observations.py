@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from harness.geodesy import ecef_to_geodetic, elevation_azimuth, rotate_z
+from harness.gnss.constants import C
 from harness.gnss.least_squares import solve_fix
 from harness.gnss_raw.doppler import pseudorange_rate
 from harness.gnss_raw.drops import DropCounter
@@ -26,8 +27,6 @@ from harness.gnss_raw.klobuchar import DEFAULT_COEFFICIENTS, klobuchar_delay
 from harness.gnss_raw.orbit import OMEGA_E, l1_clock, transmission_state
 from harness.gnss_raw.troposphere import tropo_delay
 from harness.gnss_raw.ubx_log import RawEpoch
-
-C = 299792458.0
 
 
 @dataclass(frozen=True)

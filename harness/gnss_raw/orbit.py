@@ -13,13 +13,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from harness.gnss.constants import GM, OMEGA_E
+from harness.gnss.constants import C as C_LIGHT
 from harness.gnss_raw.ephemeris import Ephemeris
 from harness.gnss_raw.gps_time import wrap_week
 
-#: WGS84 Earth gravitational constant (m^3/s^2), IS-GPS-200.
-MU = 3.986005e14
-#: WGS84 Earth rotation rate (rad/s), IS-GPS-200.
-OMEGA_E = 7.2921151467e-5
+#: WGS84 Earth gravitational constant (m^3/s^2) and rotation rate (rad/s), IS-GPS-200.
+MU = GM
 #: Relativistic clock constant F = -2 sqrt(mu) / c^2 (s/m^0.5), IS-GPS-200 20.3.3.3.3.1.
 F_REL = -4.442807633e-10
 
@@ -103,7 +103,7 @@ def l1_clock(eph: Ephemeris, clock: float) -> float:
 def transmission_state(eph: Ephemeris, tow_rx: float, pr: float) -> tuple[float, SatState]:
     """GPS time of transmission and the satellite then, from the receive time (receiver clock,
     s of week) and the measured pseudorange (m): t_tx = t_rx - pr / c - dt_sv(t_tx)."""
-    t_sv = tow_rx - pr / 299792458.0
+    t_sv = tow_rx - pr / C_LIGHT
     t = t_sv
     for _ in range(2):  # dt_sv varies by < 1e-11 s/s: two passes are exact
         t = t_sv - l1_clock(eph, satellite_state(eph, t).clock)

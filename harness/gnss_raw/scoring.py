@@ -10,13 +10,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from harness.geodesy import geodetic_to_ecef, rotate_z
+from harness.gnss.constants import C
 from harness.gnss_raw.compare import ErrorSummary, ned_errors
 from harness.gnss_raw.gnss_only import FmuFixes
 from harness.gnss_raw.orbit import OMEGA_E
 from harness.gnss_raw.pipeline import FrontEnd
 from harness.gnss_raw.reference import Q_FIX, PosFile, match_epochs
-
-C = 299792458.0
 
 
 @dataclass(frozen=True)
