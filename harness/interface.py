@@ -1,6 +1,7 @@
 """The FMU's variables as its own modelDescription.xml declares them: names, types and causality
-through FMPy's `read_model_description`, and each variable's group (the vendor annotation
-`<Tool name="gpsins"><Group name="..."/>` the variable table writes). The harness asks here for
+through FMPy's `read_model_description`, and each variable's group (the model-level vendor
+annotation `<VendorAnnotations><Tool name="gpsins"><Groups><Variable name=".." group=".."/>` the
+variable table writes). The harness asks here for
 "the IMU increments" or "every output" instead of keeping lists of names of its own."""
 
 from __future__ import annotations
@@ -70,12 +71,10 @@ def _model_description_text(fmu: Path) -> bytes:
 
 
 def _groups(xml: bytes) -> dict[str, str]:
-    groups = {}
-    for sv in ElementTree.fromstring(xml).iter("ScalarVariable"):
-        g = sv.find(f"Annotations/Tool[@name='{TOOL}']/Group")
-        if g is not None:
-            groups[sv.get("name")] = g.get("name")
-    return groups
+    tool = ElementTree.fromstring(xml).find(f"VendorAnnotations/Tool[@name='{TOOL}']/Groups")
+    if tool is None:
+        return {}
+    return {v.get("name"): v.get("group") for v in tool.iter("Variable")}
 
 
 @functools.cache

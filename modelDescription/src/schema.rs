@@ -33,6 +33,8 @@ struct ModelDescription {
     log_categories: LogCategories,
     #[serde(rename = "DefaultExperiment")]
     default_experiment: DefaultExperiment,
+    #[serde(rename = "VendorAnnotations")]
+    vendor: VendorAnnotations,
     #[serde(rename = "ModelVariables")]
     variables: ModelVariables,
     #[serde(rename = "ModelStructure")]
@@ -147,30 +149,39 @@ struct ScalarVariable {
     initial: Option<&'static str>,
     #[serde(rename = "$value")]
     ty: TypeElement,
-    #[serde(rename = "Annotations")]
-    annotations: Annotations,
 }
 
-/// `<Annotations><Tool name="gpsins"><Group name="..."/></Tool></Annotations>`: the variable's
-/// group, in the vendor annotation FMI 2.0 allows on every ScalarVariable.
+/// `<VendorAnnotations><Tool name="gpsins"><Groups><Variable name="..." group="..."/>...`: each
+/// variable's group, in the model-level vendor annotation of FMI 2.0. (Not as an
+/// `<Annotations>` element of each ScalarVariable, which the standard allows too: importers
+/// that read ScalarVariable strictly, such as the rust-fmi crate, refuse that one.)
 #[derive(Serialize)]
-struct Annotations {
+struct VendorAnnotations {
     #[serde(rename = "Tool")]
     tool: Tool,
 }
 
+/// The schema allows one element in a Tool: the list is wrapped in `<Groups>`.
 #[derive(Serialize)]
 struct Tool {
     #[serde(rename = "@name")]
     name: &'static str,
-    #[serde(rename = "Group")]
-    group: GroupElement,
+    #[serde(rename = "Groups")]
+    groups: Groups,
 }
 
 #[derive(Serialize)]
-struct GroupElement {
+struct Groups {
+    #[serde(rename = "Variable")]
+    variables: Vec<GroupedVariable>,
+}
+
+#[derive(Serialize)]
+struct GroupedVariable {
     #[serde(rename = "@name")]
     name: &'static str,
+    #[serde(rename = "@group")]
+    group: &'static str,
 }
 
 #[derive(Serialize)]
@@ -262,9 +273,6 @@ fn scalar(vr: usize, v: &Variable) -> ScalarVariable {
             Initial::Calculated => "calculated",
         }),
         ty,
-        annotations: Annotations {
-            tool: Tool { name: MODEL_IDENTIFIER, group: GroupElement { name: v.group.name() } },
-        },
     }
 }
 
@@ -313,6 +321,17 @@ fn model() -> ModelDescription {
                 .collect(),
         },
         default_experiment: DefaultExperiment { start: 0.0, stop: 60.0, step: 0.01 },
+        vendor: VendorAnnotations {
+            tool: Tool {
+                name: MODEL_IDENTIFIER,
+                groups: Groups {
+                    variables: VARIABLES
+                        .iter()
+                        .map(|v| GroupedVariable { name: v.name, group: v.group.name() })
+                        .collect(),
+                },
+            },
+        },
         variables: ModelVariables {
             variables: VARIABLES.iter().enumerate().map(|(i, v)| scalar(i, v)).collect(),
         },
@@ -362,12 +381,16 @@ mod tests {
     }
 
     #[test]
-    fn every_variable_carries_its_group_after_its_type() {
+    fn every_variable_has_its_group_in_the_vendor_annotation() {
         let x = xml().unwrap();
-        assert_eq!(x.matches("<Tool name=\"gpsins\">").count(), VARIABLES.len());
-        let at = x.find("name=\"imu_dvel_z\"").unwrap();
-        let element = &x[at..at + x[at..].find("</ScalarVariable>").unwrap()];
-        let (ty, group) = (element.find("<Real").unwrap(), element.find("<Annotations>").unwrap());
-        assert!(ty < group && element.contains("<Group name=\"imu_increments\"/>"), "{element}");
+        let (vendor, variables) =
+            (x.find("<VendorAnnotations>").unwrap(), x.find("<ModelVariables>").unwrap());
+        assert!(x.find("<DefaultExperiment").unwrap() < vendor && vendor < variables, "FMI 2.0 order");
+        let tool = &x[vendor..x.find("</VendorAnnotations>").unwrap()];
+        assert!(tool.contains("<Tool name=\"gpsins\">") && tool.contains("<Groups>"));
+        assert_eq!(tool.matches("<Variable name=").count(), VARIABLES.len());
+        assert!(tool.contains("<Variable name=\"imu_dvel_z\" group=\"imu_increments\"/>"), "{tool}");
+        // ScalarVariables stay plain: strict importers refuse elements they do not know there.
+        assert!(!x[variables..].contains("<Annotations>"));
     }
 }
