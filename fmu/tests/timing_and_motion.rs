@@ -102,3 +102,31 @@ fn in_motion_alignment_takes_heading_position_and_velocity_from_the_gnss() {
     assert_eq!(end.status, Status::Aided);
     assert!((end.lon - t.pos.lon).abs() * 6.378e6 * t.pos.lat.cos() < 1.0, "{}", end.lon - t.pos.lon);
 }
+
+/// Largest velocity error (m/s) from 3 s to 30 s of loose coupling at 10 Hz from an
+/// IMU stamped 0.3 s early (offset told), starting 1 m/s off in north velocity: the epochs'
+/// state history spans three corrections.
+fn early_imu_velocity_error() -> f64 {
+    let mut c = config(Mode::Loose);
+    c.imu_time_offset = -0.3;
+    c.init.v_ned.x += 1.0;
+    let mut nav = Navigator::new(c).unwrap();
+    let mut worst: f64 = 0.0;
+    for k in 30..3000 {
+        let raw = (k % 10 == 0).then(|| epoch((k - 30) as f64 * DT, 8));
+        nav.step(&imu(), &Aiding { zupt: false, pvt: None, raw });
+        if k > 300 {
+            worst = worst.max((nav.solution().v_ned - truth((k + 1) as f64 * DT).v_ned).norm());
+        }
+    }
+    worst
+}
+
+#[test]
+fn corrections_reach_the_state_history_of_an_early_imu() {
+    // A measurement fused against a recorded past state must not find again the error that a
+    // feedback already removed from the present (measured: 0.030 m/s with the correction of
+    // the history, 0.084 m/s without).
+    let worst = early_imu_velocity_error();
+    assert!(worst < 0.05, "velocity error {worst} m/s");
+}

@@ -183,6 +183,7 @@ impl Navigator {
     fn feed_back(&mut self) {
         let Some((nav, ba, bg)) = self.bank.take_ins_error() else { return };
         self.ins.state = correct(&self.ins.state, &nav);
+        self.timing.correct_history(&nav);
         self.bias.accel -= ba;
         self.bias.gyro -= bg;
     }

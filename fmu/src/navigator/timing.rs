@@ -13,7 +13,9 @@
 //! Both buffers reach their size within the first seconds and are not reallocated after.
 
 use super::inputs::Aiding;
+use crate::filter::nav_error::correct;
 use crate::ins::NavState;
+use nalgebra::SVector;
 use std::collections::VecDeque;
 
 /// The delay queue and the state history.
@@ -69,6 +71,16 @@ impl Timing {
             out.raw = a.raw.or(out.raw);
         }
         (out, None)
+    }
+
+    /// Apply a closed-loop correction `nav` (the estimated position, velocity and attitude
+    /// error, removed from the navigation state now) to the recorded states as well: the error
+    /// it removes was in them too, and a measurement fused against an uncorrected past state
+    /// would find it again and have it corrected twice.
+    pub fn correct_history(&mut self, nav: &SVector<f64, 9>) {
+        for (_, s) in self.history.iter_mut() {
+            *s = correct(s, nav);
+        }
     }
 
     /// The recorded state at communication time `t`, interpolated (attitude: the nearer).
@@ -140,6 +152,21 @@ mod tests {
         let mut a = Aiding { zupt: false, pvt: Some(pvt), raw: None };
         t.compensate_velocity(&mut a, now, &state(2.0 * now));
         assert!((a.pvt.unwrap().v_ned.x - 2.0 * now).abs() < 1e-9, "{}", a.pvt.unwrap().v_ned.x);
+    }
+
+    #[test]
+    fn a_feedback_correction_reaches_the_recorded_states() {
+        let mut t = Timing::new(-0.2, 0.0);
+        let dt = 0.01;
+        for k in 0..50 {
+            t.record(k as f64 * dt, &state(1.0), dt);
+        }
+        // The filter found the velocity 0.3 m/s too high and removed it from the present.
+        let mut nav = SVector::<f64, 9>::zeros();
+        nav[3] = 0.3;
+        t.correct_history(&nav);
+        let past = t.state_at(0.3).expect("recorded");
+        assert!((past.v_ned.x - 0.7).abs() < 1e-12, "{}", past.v_ned.x);
     }
 
     #[test]
