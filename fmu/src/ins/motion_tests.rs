@@ -215,16 +215,7 @@ fn coning_after_a_longer_step_uses_the_rescaled_previous_increment() {
         dvel: Vector3::new(0.0, 0.0, -9.8) * (t1 - t0),
         dt: t1 - t0,
     };
-    let start = truth(&Coning { a: 0.0, w: 0.0 }, 0.0);
-    let mut ins = Strapdown::new(start, MODEL);
-    ins.step(&inc(0.0, 2.0 * h));
-    ins.step(&inc(2.0 * h, 3.0 * h));
-    let mut reference = Strapdown::new(start, MODEL);
-    let n = 2000;
-    for k in 0..n {
-        let t = 3.0 * h * k as f64 / n as f64;
-        reference.step(&inc(t, t + 3.0 * h / n as f64));
-    }
+    let (ins, reference) = steps_2h_then_h_against_reference(inc, h);
     // Body-frame attitude difference, computed minus reference: the missing coning term.
     let q = reference.state.q_nb.inverse() * ins.state.q_nb;
     let err = crate::attitude::rotvec_from_quat(&q);
@@ -246,6 +237,20 @@ fn sculling_after_a_longer_step_uses_the_rescaled_previous_increment() {
         dvel: c * (t1 - t0) + d * (0.5 * (t1 * t1 - t0 * t0)),
         dt: t1 - t0,
     };
+    let (ins, reference) = steps_2h_then_h_against_reference(inc, h);
+    let err = ins.state.v_ned - reference.state.v_ned;
+    // Resolved at the start attitude (the body turns 0.03 rad over the two steps).
+    let expect = truth(&Coning { a: 0.0, w: 0.0 }, 0.0).q_nb * a.cross(&d) * (-15.0 / 24.0 * h * h * h);
+    eprintln!("unequal steps: velocity error {err:?}, expected {expect:?}");
+    assert!((err - expect).norm() < 0.05 * expect.norm(), "{err:?} vs {expect:?}");
+}
+
+/// The strapdown after a step of 2h then one of h over the increments `inc(t0, t1)`, and a
+/// reference strapdown over the same 3h in 2000 small steps, both from rest, level.
+fn steps_2h_then_h_against_reference(
+    inc: impl Fn(f64, f64) -> ImuIncrement,
+    h: f64,
+) -> (Strapdown, Strapdown) {
     let start = truth(&Coning { a: 0.0, w: 0.0 }, 0.0);
     let mut ins = Strapdown::new(start, MODEL);
     ins.step(&inc(0.0, 2.0 * h));
@@ -256,9 +261,5 @@ fn sculling_after_a_longer_step_uses_the_rescaled_previous_increment() {
         let t = 3.0 * h * k as f64 / n as f64;
         reference.step(&inc(t, t + 3.0 * h / n as f64));
     }
-    let err = ins.state.v_ned - reference.state.v_ned;
-    // Resolved at the start attitude (the body turns 0.03 rad over the two steps).
-    let expect = start.q_nb * a.cross(&d) * (-15.0 / 24.0 * h * h * h);
-    eprintln!("unequal steps: velocity error {err:?}, expected {expect:?}");
-    assert!((err - expect).norm() < 0.05 * expect.norm(), "{err:?} vs {expect:?}");
+    (ins, reference)
 }
