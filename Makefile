@@ -66,6 +66,6 @@ clean:
 # Mutation testing of the navigation core (cargo-mutants, settings in .cargo/mutants.toml,
 # equivalent mutants in mutants/equivalent.md). Hours on two cores: not part of `make test` or CI.
 # MUTANTS_FILES narrows it, e.g. MUTANTS_FILES="--file fmu/src/filter/ekf.rs"; MUTANTS_ARGS adds options.
-MUTANTS_FILES := $(foreach d,ins measure filter earth attitude gnss navigator,--file 'fmu/src/$(d)/*.rs')
+MUTANTS_FILES := $(foreach d,ins measure filter earth attitude gnss navigator navigator/aiding,--file 'fmu/src/$(d)/*.rs')
 mutants:
 	cargo mutants --package gpsins -j 2 $(MUTANTS_FILES) $(MUTANTS_ARGS)

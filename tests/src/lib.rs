@@ -291,10 +291,16 @@ pub struct Options {
 impl Fmu {
     /// Load the library under test.
     pub fn load() -> Fmu {
-        let xml = model_description();
+        Fmu::load_library(&library_path(), model_description())
+    }
+
+    /// Load another library of the same interface (the benchmark's yardstick), described by
+    /// `xml`.
+    pub fn load_library(path: &std::path::Path, xml: String) -> Fmu {
         let guid = attribute(&xml, "fmiVersion=", "guid").expect("guid in modelDescription");
-        // SAFETY: loading the FMU under test; its initializers are Rust statics only.
-        let lib = unsafe { Library::new(library_path()) }.expect("load gpsins.so");
+        // SAFETY: loading an FMU (gpsins.so: Rust statics only; the yardstick: plain C); neither
+        // runs code at load time.
+        let lib = unsafe { Library::new(path) }.unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let variables = parse_variables(&xml);
         Fmu { lib, guid, xml, variables }
     }

@@ -12,4 +12,4 @@ mod transition;
 pub use dynamics::{gauss_markov, ins_process_noise, ErrorDynamics, Linearization, NoiseModel};
 pub use ekf::{Ekf, ScalarObs, UpdateOutcome};
 pub use interval::Interval;
-pub use transition::{propagate_state, Tail, Transition};
+pub use transition::{propagate_state, propagate_tail_state, Tail, Transition};

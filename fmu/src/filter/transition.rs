@@ -27,16 +27,8 @@ impl<const N: usize> Tail<N> {
     /// The exact tail transition of `f` over `t`: for dx_r = a_r x_r + k x_c, dx_c = a_c x_c,
     /// Phi_rc = k (exp(a_r t) - exp(a_c t)) / (a_r - a_c), or k t exp(a t) when the rates agree.
     pub fn of(f: &ErrorDynamics<N>, t: f64) -> Self {
-        let diag = SVector::<f64, N>::from_fn(|i, _| if i >= CORE { (f.diag[i] * t).exp() } else { 0.0 });
-        let coupling = f.coupling.map(|(r, c, k)| {
-            let (ar, ac) = (f.diag[r], f.diag[c]);
-            let phi = if ((ar - ac) * t).abs() < 1e-6 {
-                k * t * (0.5 * (ar + ac) * t).exp()
-            } else {
-                k * (diag[r] - diag[c]) / (ar - ac)
-            };
-            (r, c, phi)
-        });
+        let diag = SVector::<f64, N>::from_fn(|i, _| if i >= CORE { decay(f, i, t) } else { 0.0 });
+        let coupling = f.coupling.map(|(r, c, k)| (r, c, coupled(f, (r, c, k), t, diag[r], diag[c])));
         Tail { diag, coupling }
     }
 
@@ -50,6 +42,48 @@ impl<const N: usize> Tail<N> {
         if let Some((r, add)) = coupled {
             x[r] += add;
         }
+    }
+}
+
+/// Phi[i, i] of tail state i over t: exp(a_i t).
+fn decay<const N: usize>(f: &ErrorDynamics<N>, i: usize, t: f64) -> f64 {
+    (f.diag[i] * t).exp()
+}
+
+/// Phi[r, c] of the coupling (r, c, k) over t, given the two decays `dr`, `dc`.
+fn coupled<const N: usize>(
+    f: &ErrorDynamics<N>,
+    (r, c, k): (usize, usize, f64),
+    t: f64,
+    dr: f64,
+    dc: f64,
+) -> f64 {
+    let (ar, ac) = (f.diag[r], f.diag[c]);
+    if ((ar - ac) * t).abs() < 1e-6 {
+        k * t * (0.5 * (ar + ac) * t).exp()
+    } else {
+        k * (dr - dc) / (ar - ac)
+    }
+}
+
+/// Tail state `i` (i >= 15) of `x` propagated over `t`, alone: the tail rows of Phi involve no
+/// INS state, so one of them costs a decay and the coupling (what the outputs need of the
+/// receiver clock), not a whole [`propagate_state`]. The same arithmetic as [`Tail::of`].
+pub fn propagate_tail_state<const N: usize>(
+    f: &ErrorDynamics<N>,
+    x: &SVector<f64, N>,
+    t: f64,
+    i: usize,
+) -> f64 {
+    debug_assert!(i >= CORE, "state {i} is not in the tail");
+    let coupled_in = f.coupling.filter(|&(r, _, _)| r == i).map(|(r, c, k)| {
+        let phi = coupled(f, (r, c, k), t, decay(f, r, t), decay(f, c, t));
+        phi * x[c]
+    });
+    let v = x[i] * decay(f, i, t);
+    match coupled_in {
+        Some(add) => v + add,
+        None => v,
     }
 }
 
@@ -186,6 +220,19 @@ mod tests {
             f.core[(i, i)] = -1.0 / (20.0 + i as f64);
         }
         f
+    }
+
+    #[test]
+    fn one_tail_state_alone_is_the_whole_propagation_of_it() {
+        let f = dynamics();
+        let x = SVector::<f64, 18>::from_fn(|i, _| 0.3 * i as f64 - 2.0);
+        for t in [0.01, 0.37, 1.0] {
+            let whole = propagate_state(&f, &x, t);
+            for i in CORE..18 {
+                // The same arithmetic: equal to the last bit, the coupled row (15) included.
+                assert_eq!(propagate_tail_state(&f, &x, t, i), whole[i], "state {i}, t {t}");
+            }
+        }
     }
 
     #[test]

@@ -236,7 +236,7 @@ pub unsafe extern "C" fn fmi2GetReal(
     unsafe {
         with_instance(c, |i| {
             let (vr, out) = (slice(vr, n, "fmi2GetReal")?, slice_mut(value, n, "fmi2GetReal")?);
-            i.get(vr, VarType::Real, "fmi2GetReal", |k, x| out[k] = x)
+            i.get(vr, VarType::Real, "fmi2GetReal", out, |x| x)
         })
     }
 }
@@ -252,7 +252,7 @@ pub unsafe extern "C" fn fmi2GetInteger(
     unsafe {
         with_instance(c, |i| {
             let (vr, out) = (slice(vr, n, "fmi2GetInteger")?, slice_mut(value, n, "fmi2GetInteger")?);
-            i.get(vr, VarType::Integer, "fmi2GetInteger", |k, x| out[k] = x as fmi2Integer)
+            i.get(vr, VarType::Integer, "fmi2GetInteger", out, |x| x as fmi2Integer)
         })
     }
 }
@@ -268,9 +268,13 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     unsafe {
         with_instance(c, |i| {
             let (vr, out) = (slice(vr, n, "fmi2GetBoolean")?, slice_mut(value, n, "fmi2GetBoolean")?);
-            i.get(vr, VarType::Boolean, "fmi2GetBoolean", |k, x| {
-                out[k] = if x != 0.0 { FMI2_TRUE } else { FMI2_FALSE }
-            })
+            i.get(
+                vr,
+                VarType::Boolean,
+                "fmi2GetBoolean",
+                out,
+                |x| if x != 0.0 { FMI2_TRUE } else { FMI2_FALSE },
+            )
         })
     }
 }

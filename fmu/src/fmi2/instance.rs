@@ -5,7 +5,7 @@ use super::bindings::{self, Counters, Values};
 use super::logger::{Category, Logger};
 use super::state_blob;
 use super::types::fmi2Status;
-use super::variables::{Causality, VarType, Variability, N_VARIABLES, VARIABLES};
+use super::variables::{Causality, VarType, Variability, ACCESS, N_VARIABLES, VARIABLES};
 use crate::navigator::{ImuInput, Navigator};
 use crate::vr;
 
@@ -113,6 +113,15 @@ fn check_declared_ranges(values: &Values) -> Result<(), String> {
     Ok(())
 }
 
+/// The message for a value reference that is not a variable of type `ty`.
+#[cold]
+fn vr_error(r: u32, ty: VarType, what: &str) -> String {
+    match VARIABLES.get(r as usize) {
+        Some(v) => format!("{what}: value reference {r} is {} of type {:?}, not {ty:?}", v.name, v.ty),
+        None => format!("{what}: unknown value reference {r}"),
+    }
+}
+
 fn start_values() -> Box<Values> {
     let mut v = Box::new([0.0; N_VARIABLES]);
     for (i, var) in VARIABLES.iter().enumerate() {
@@ -200,28 +209,34 @@ impl Instance {
         Ok(fmi2Status::OK)
     }
 
-    fn check_vr(&self, r: u32, ty: VarType, what: &str) -> Result<usize, String> {
+    /// The index of value reference `r` if it is a variable of type `ty`.
+    #[inline]
+    fn check_vr(r: u32, ty: VarType, what: &str) -> Result<usize, String> {
         let i = r as usize;
-        match VARIABLES.get(i) {
-            Some(v) if v.ty == ty => Ok(i),
-            Some(v) => {
-                Err(format!("{what}: value reference {r} is {} of type {:?}, not {ty:?}", v.name, v.ty))
-            }
-            None => Err(format!("{what}: unknown value reference {r}")),
+        match ACCESS.get(i) {
+            Some(a) if a.ty == ty => Ok(i),
+            _ => Err(vr_error(r, ty, what)),
         }
     }
 
-    /// fmi2GetReal/Integer/Boolean: read values as doubles.
-    pub fn get(&mut self, vrs: &[u32], ty: VarType, what: &str, mut out: impl FnMut(usize, f64)) -> OpResult {
+    /// fmi2GetReal/Integer/Boolean: `out[k]` = variable `vrs[k]`, converted from its double.
+    pub fn get<T>(
+        &mut self,
+        vrs: &[u32],
+        ty: VarType,
+        what: &str,
+        out: &mut [T],
+        convert: impl Fn(f64) -> T,
+    ) -> OpResult {
         use FmiState::*;
         self.require(what, &[InitializationMode, StepComplete, StepFailed, Terminated, Error])?;
         if self.now.state == InitializationMode {
             self.preview_initial_outputs();
         }
         self.now.refresh_outputs();
-        for (k, &r) in vrs.iter().enumerate() {
-            let i = self.check_vr(r, ty, what)?;
-            out(k, self.now.values[i]);
+        let values = &self.now.values;
+        for (o, &r) in out.iter_mut().zip(vrs) {
+            *o = convert(values[Self::check_vr(r, ty, what)?]);
         }
         Ok(fmi2Status::OK)
     }
@@ -240,16 +255,16 @@ impl Instance {
         self.require(what, &[Instantiated, InitializationMode, StepComplete])?;
         let stepping = self.now.state == StepComplete;
         for &r in vrs {
-            let i = self.check_vr(r, ty, what)?;
-            let v = &VARIABLES[i];
-            match (v.causality, v.variability) {
+            let i = Self::check_vr(r, ty, what)?;
+            let a = ACCESS[i];
+            match (a.causality, a.variability) {
                 (Causality::Output, _) => {
-                    return Err(format!("{what}: {} is an output and cannot be set", v.name))
+                    return Err(format!("{what}: {} is an output and cannot be set", VARIABLES[i].name))
                 }
                 (Causality::Parameter, Variability::Fixed) if stepping => {
                     return Err(format!(
                         "{what}: {} is a fixed parameter and cannot change after initialization",
-                        v.name
+                        VARIABLES[i].name
                     ))
                 }
                 _ => {}
@@ -258,8 +273,8 @@ impl Instance {
         for (k, &r) in vrs.iter().enumerate() {
             let i = r as usize;
             let x = value(k);
-            let v = &VARIABLES[i];
-            if v.causality == Causality::Parameter && stepping {
+            if ACCESS[i].causality == Causality::Parameter && stepping {
+                let v = &VARIABLES[i];
                 // A tunable parameter: refuse a value outside its declared range.
                 let (lo, hi) = (v.min.unwrap_or(f64::NEG_INFINITY), v.max.unwrap_or(f64::INFINITY));
                 if !(x >= lo && x <= hi) {
@@ -268,7 +283,7 @@ impl Instance {
             }
             self.now.values[i] = x;
         }
-        if stepping && vrs.iter().any(|&r| r as usize == vr!("gate_sigma")) {
+        if stepping && vrs.contains(&(vr!("gate_sigma") as u32)) {
             // Tunable parameters reach the navigator at the next step through the config.
             if let Some(nav) = self.now.nav.as_mut() {
                 nav.set_gate_sigma(self.now.values[vr!("gate_sigma")]);

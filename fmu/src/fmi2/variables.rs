@@ -543,6 +543,31 @@ pub const TABLE: [Variable; N_VARIABLES] = {
 /// Every variable; the value reference is the index.
 pub static VARIABLES: [Variable; N_VARIABLES] = TABLE;
 
+/// What fmi2Get/fmi2Set check of a variable on every call: its type, causality and variability.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Access {
+    /// Base type.
+    pub ty: VarType,
+    /// Causality.
+    pub causality: Causality,
+    /// Variability.
+    pub variability: Variability,
+}
+
+/// [`Access`] of every variable, by value reference: one small array instead of the table's
+/// large entries, for the checks a master's every call makes.
+pub static ACCESS: [Access; N_VARIABLES] = {
+    let v = &TABLE[0];
+    let mut t = [Access { ty: v.ty, causality: v.causality, variability: v.variability }; N_VARIABLES];
+    let mut i = 0;
+    while i < N_VARIABLES {
+        let v = &TABLE[i];
+        t[i] = Access { ty: v.ty, causality: v.causality, variability: v.variability };
+        i += 1;
+    }
+    t
+};
+
 const fn same(a: &str, b: &str) -> bool {
     let (a, b) = (a.as_bytes(), b.as_bytes());
     if a.len() != b.len() {

@@ -4,7 +4,7 @@
 use super::config::SensorModel;
 use super::sigma_now::{sigmas_of, SigmaPolynomial, Sigmas};
 use crate::filter::layout::{BA, BG, CORE, POS};
-use crate::filter::{gauss_markov, ins_process_noise, propagate_state};
+use crate::filter::{gauss_markov, ins_process_noise, propagate_state, propagate_tail_state};
 use crate::filter::{Ekf, ErrorDynamics, Interval, Linearization, NoiseModel, UpdateOutcome};
 use crate::ins::{NavState, StepKinematics};
 use crate::measure::{Measurement, NavContext, ObsList};
@@ -112,6 +112,20 @@ impl<const N: usize> Filter<N> {
         propagate_state(&f, x, self.interval.duration())
     }
 
+    /// Tail state `i` (i >= 15, e.g. the receiver clock) now, extrapolated like
+    /// [`Filter::state_now`] but alone.
+    pub fn tail_now(&self, i: usize) -> f64 {
+        if self.interval.is_empty() {
+            return self.ekf.x[i];
+        }
+        propagate_tail_state(&self.dynamics, &self.ekf.x, self.interval.duration(), i)
+    }
+
+    /// True when the INS error estimate (the first 15 states) is zero.
+    fn ins_block_is_zero(&self) -> bool {
+        self.ekf.x.fixed_rows::<CORE>(0).iter().all(|v| *v == 0.0)
+    }
+
     /// Reset state `i` to `value` with variance `var` (see [`Ekf::reset_state`]).
     pub fn reset_state(&mut self, i: usize, value: f64, var: f64) {
         self.flush();
@@ -194,6 +208,11 @@ impl<const N: usize> Filter<N> {
     /// The INS part of the estimated error now (position, velocity, attitude) and the two bias
     /// errors.
     pub fn ins_error(&self) -> InsError {
+        // Closed loop between updates: the INS block is zero, and Phi keeps it zero (no tail
+        // state drives it), so there is nothing to extrapolate.
+        if self.ins_block_is_zero() {
+            return (SVector::zeros(), nalgebra::Vector3::zeros(), nalgebra::Vector3::zeros());
+        }
         let x = &self.state_now();
         (
             x.fixed_rows::<9>(POS).into_owned(),
@@ -205,7 +224,7 @@ impl<const N: usize> Filter<N> {
     /// [`Filter::ins_error`], removed from the filter state (closed-loop feedback); `None` when
     /// it is zero (no update since the last feedback).
     pub fn take_ins_error(&mut self) -> Option<InsError> {
-        if self.ekf.x.fixed_rows::<CORE>(0).iter().all(|v| *v == 0.0) {
+        if self.ins_block_is_zero() {
             return None;
         }
         self.flush();

@@ -46,14 +46,42 @@ pub type Sigmas = (Vector3<f64>, Vector3<f64>, Matrix3<f64>);
 impl SigmaPolynomial {
     /// The polynomial of covariance `p` under the INS block `f` of the dynamics and the
     /// process noise PSD `q` (only the first 15 states matter: the tail does not drive them).
+    /// Plain fixed-length rows, which the compiler unrolls and vectorizes: this runs once per
+    /// covariance interval, and nalgebra's generic small products cost several times more.
     pub fn new<const N: usize>(p: &SMatrix<f64, N, N>, f: &ErrorDynamics<N>, q: &SVector<f64, N>) -> Self {
-        let fc = f.core;
-        let f_n: SMatrix<f64, NAV, CORE> = fc.fixed_rows::<NAV>(0).into_owned();
-        let g_n: SMatrix<f64, NAV, CORE> = f_n * fc * 0.5;
-        let pc: SMatrix<f64, CORE, CORE> = p.fixed_view::<CORE, CORE>(0, 0).into_owned();
-        let half_q = SMatrix::<f64, CORE, CORE>::from_diagonal(&q.fixed_rows::<CORE>(0).into_owned()) * 0.5;
-        let from_p = sandwich_terms(&pc, &f_n, &g_n);
-        let from_q = sandwich_terms(&half_q, &f_n, &g_n);
+        let fc = &f.core;
+        let f_n: [Row; NAV] = std::array::from_fn(|i| std::array::from_fn(|k| fc[(i, k)]));
+        // G_n = (F^2)_n / 2 = (F_n[:, nav] F_n + F_n[:, bias] diag(F_bias)) / 2: the sensor-bias
+        // rows of F are diagonal (Gauss-Markov), as `filter::transition` uses too.
+        let mut g_n = [[0.0; CORE]; NAV];
+        for (g, fi) in g_n.iter_mut().zip(&f_n) {
+            for (k, fk) in f_n.iter().enumerate() {
+                axpy(g, fi[k], fk);
+            }
+            for k in NAV..CORE {
+                g[k] += fi[k] * fc[(k, k)];
+            }
+            g.iter_mut().for_each(|v| *v *= 0.5);
+        }
+        // The INS block of P by rows (it is symmetric: row k is column k).
+        let pc: [Row; CORE] = std::array::from_fn(|k| std::array::from_fn(|j| p[(j, k)]));
+        let times_p = |m: &[Row; NAV]| -> [Row; NAV] {
+            std::array::from_fn(|i| {
+                let mut r = [0.0; CORE];
+                for (k, pk) in pc.iter().enumerate() {
+                    axpy(&mut r, m[i][k], pk);
+                }
+                r
+            })
+        };
+        let half_q: Row = std::array::from_fn(|k| q[k] * 0.5);
+        // Q/2 is diagonal: F (Q/2) and G (Q/2) scale the columns of F and G.
+        let times_q = |m: &[Row; NAV]| -> [Row; NAV] {
+            std::array::from_fn(|i| std::array::from_fn(|k| m[i][k] * half_q[k]))
+        };
+        let from_p = sandwich_terms(|i, j| pc[i][j], &times_p(&f_n), &times_p(&g_n), &f_n, &g_n);
+        let q_ij = |i: usize, j: usize| if i == j { half_q[i] } else { 0.0 };
+        let from_q = sandwich_terms(q_ij, &times_q(&f_n), &times_q(&g_n), &f_n, &g_n);
         let mut coef = [[0.0; DEGREE + 1]; ENTRIES.len()];
         for (e, c) in coef.iter_mut().enumerate() {
             for (k, ck) in c.iter_mut().enumerate() {
@@ -64,17 +92,17 @@ impl SigmaPolynomial {
             }
             // The Q/2 added after the sandwich (diagonal entries only).
             let (i, j) = ENTRIES[e];
-            if i == j {
-                c[1] += half_q[(i, i)];
-            }
+            c[1] += q_ij(i, j);
         }
         SigmaPolynomial { coef }
     }
 
     /// The sigmas `tau` seconds into the interval.
     pub fn at(&self, tau: f64) -> Sigmas {
-        let v: [f64; ENTRIES.len()] =
-            std::array::from_fn(|e| self.coef[e].iter().rev().fold(0.0, |acc, c| acc * tau + c));
+        let mut v = [0.0; ENTRIES.len()];
+        for (ve, c) in v.iter_mut().zip(&self.coef) {
+            *ve = c.iter().rev().fold(0.0, |acc, c| acc * tau + c);
+        }
         let sd = |k: usize| v[k].max(0.0).sqrt();
         let att = Matrix3::new(v[6], v[7], v[8], v[7], v[9], v[10], v[8], v[10], v[11]);
         (Vector3::new(sd(0), sd(1), sd(2)), Vector3::new(sd(3), sd(4), sd(5)), att)
@@ -88,26 +116,42 @@ pub fn sigmas_of<const N: usize>(p: &SMatrix<f64, N, N>) -> Sigmas {
     (v3(POS), v3(VEL), p.fixed_view::<3, 3>(ATT, ATT).into_owned())
 }
 
+/// One row of the INS block (15 columns).
+type Row = [f64; CORE];
+
+/// y += a x.
+fn axpy(y: &mut Row, a: f64, x: &Row) {
+    for (yi, xi) in y.iter_mut().zip(x) {
+        *yi += a * xi;
+    }
+}
+
+fn dot(a: &Row, b: &Row) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
 /// For each output entry (i, j), the coefficients C_0..C_4 of Phi_n X Phi_n^T in tau, with
 /// Phi_n = E + tau F + tau^2 G and X symmetric: C_0 = X_ij, C_1 = (FX)_ij + (FX)_ji,
-/// C_2 = (GX)_ij + (GX)_ji + (F X F^T)_ij, C_3 = (G X F^T)_ij + (F X G^T)_ij, C_4 = (G X G^T)_ij.
+/// C_2 = (GX)_ij + (GX)_ji + (F X F^T)_ij, C_3 = (G X F^T)_ij + (F X G^T)_ij, C_4 = (G X G^T)_ij;
+/// `fx` = F X and `gx` = G X are given, by rows.
 fn sandwich_terms(
-    x: &SMatrix<f64, CORE, CORE>,
-    f: &SMatrix<f64, NAV, CORE>,
-    g: &SMatrix<f64, NAV, CORE>,
+    x: impl Fn(usize, usize) -> f64,
+    fx: &[Row; NAV],
+    gx: &[Row; NAV],
+    f: &[Row; NAV],
+    g: &[Row; NAV],
 ) -> [[f64; 5]; ENTRIES.len()] {
-    let fx = f * x;
-    let gx = g * x;
-    ENTRIES.map(|(i, j)| {
-        let (fxi, gxi) = (fx.row(i), gx.row(i));
-        [
-            x[(i, j)],
-            fx[(i, j)] + fx[(j, i)],
-            gx[(i, j)] + gx[(j, i)] + fxi.dot(&f.row(j)),
-            gxi.dot(&f.row(j)) + fxi.dot(&g.row(j)),
-            gxi.dot(&g.row(j)),
-        ]
-    })
+    let mut out = [[0.0; 5]; ENTRIES.len()];
+    for (o, &(i, j)) in out.iter_mut().zip(&ENTRIES) {
+        *o = [
+            x(i, j),
+            fx[i][j] + fx[j][i],
+            gx[i][j] + gx[j][i] + dot(&fx[i], &f[j]),
+            dot(&gx[i], &f[j]) + dot(&fx[i], &g[j]),
+            dot(&gx[i], &g[j]),
+        ];
+    }
+    out
 }
 
 #[cfg(test)]

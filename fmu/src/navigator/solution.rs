@@ -4,10 +4,10 @@
 use super::bank::Bank;
 use super::engine::Navigator;
 use super::phase::Phase;
+use crate::attitude::euler_from_dcm;
 use crate::filter::layout::{CLOCK_BIAS, CLOCK_DRIFT};
 use crate::filter::nav_error::correct;
 use crate::gnss::Fix;
-use crate::ins::NavState;
 use nalgebra::{Matrix3, Vector3};
 
 /// Aiding older than this makes the status "coasting" (s).
@@ -120,8 +120,10 @@ impl Navigator {
     /// The current solution: the INS corrected by the filter's estimate (zero in closed loop).
     pub fn solution(&self) -> Solution {
         let (nav, ba, bg) = self.bank.ins_error();
-        let s = correct(&self.ins.state, &nav);
-        let e = s.euler();
+        // Closed loop between updates the estimated error is zero: the INS state is the solution.
+        let s = if nav.iter().all(|v| *v == 0.0) { self.ins.state } else { correct(&self.ins.state, &nav) };
+        let c_bn = s.q_nb.to_rotation_matrix().into_inner();
+        let e = euler_from_dcm(&c_bn);
         let (pos_sd, vel_sd, att_cov) = self.bank.sd();
         let status = if self.fault {
             Status::Fault
@@ -133,10 +135,7 @@ impl Navigator {
             Status::Coasting
         };
         let clock = match &self.bank {
-            Bank::Tight(f) if self.clock_ready => {
-                let x = f.state_now();
-                [x[CLOCK_BIAS], x[CLOCK_DRIFT]]
-            }
+            Bank::Tight(f) if self.clock_ready => [f.tail_now(CLOCK_BIAS), f.tail_now(CLOCK_DRIFT)],
             _ => [0.0, 0.0],
         };
         Solution {
@@ -147,7 +146,7 @@ impl Navigator {
             rpy: Vector3::new(e.roll, e.pitch, e.yaw),
             pos_sd,
             vel_sd,
-            att_sd: euler_sd(&s, &att_cov),
+            att_sd: euler_sd(&c_bn, &att_cov),
             gyro_bias: self.bias.gyro - bg,
             accel_bias: self.bias.accel - ba,
             clock,
@@ -162,14 +161,49 @@ impl Navigator {
 }
 
 /// 1-sigma of roll, pitch, yaw from the covariance of phi: Euler error = -W C^T phi, with W the
-/// body-rate-to-Euler-rate matrix.
-fn euler_sd(s: &NavState, att_cov: &Matrix3<f64>) -> Vector3<f64> {
-    let e = s.euler();
-    let (sr, cr) = e.roll.sin_cos();
-    let cp = e.pitch.cos().max(1e-6);
-    let tp = e.pitch.sin() / cp;
+/// body-rate-to-Euler-rate matrix, whose sines and cosines of roll and pitch are read off the
+/// attitude matrix C = C_b^n (no trigonometry: this runs at every read of the outputs).
+fn euler_sd(c: &Matrix3<f64>, att_cov: &Matrix3<f64>) -> Vector3<f64> {
+    // cos(pitch) = |(C32, C33)|, sin(pitch) = -C31; (sin, cos)(roll) = (C32, C33) / cos(pitch).
+    let norm = (c[(2, 1)] * c[(2, 1)] + c[(2, 2)] * c[(2, 2)]).sqrt();
+    let (sr, cr) = if norm > 0.0 { (c[(2, 1)] / norm, c[(2, 2)] / norm) } else { (0.0, 1.0) };
+    let cp = norm.max(1e-6);
+    let tp = -c[(2, 0)] / cp;
     let w = Matrix3::new(1.0, sr * tp, cr * tp, 0.0, cr, -sr, 0.0, sr / cp, cr / cp);
-    let m = w * s.q_nb.inverse().to_rotation_matrix().into_inner();
+    let m = w * c.transpose();
     let cov = m * att_cov * m.transpose();
     Vector3::new(cov[(0, 0)].max(0.0).sqrt(), cov[(1, 1)].max(0.0).sqrt(), cov[(2, 2)].max(0.0).sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::attitude::{dcm_from_euler, quat_from_rotvec, Euler};
+
+    /// Euler-angle 1-sigma by central differences of the angles of the perturbed attitude
+    /// rot(phi) C, against the closed form, at attitudes away from and near the pitch
+    /// singularity, with a correlated phi covariance.
+    #[test]
+    fn euler_sigmas_are_the_linearized_angle_errors() {
+        let att_cov = Matrix3::new(4.0, 1.0, -0.5, 1.0, 2.0, 0.3, -0.5, 0.3, 9.0) * 1e-6;
+        for (r, p, y) in [(0.3, -0.5, 2.0), (-2.5, 1.2, -0.7), (0.1, 0.02, 3.1), (1.0, -1.45, 0.4)] {
+            let c = dcm_from_euler(&Euler { roll: r, pitch: p, yaw: y });
+            let angles = |phi: Vector3<f64>| {
+                let e = euler_from_dcm(&(quat_from_rotvec(&phi).to_rotation_matrix().into_inner() * c));
+                Vector3::new(e.roll, e.pitch, e.yaw)
+            };
+            let h = 1e-6;
+            let jac = Matrix3::from_fn(|i, j| {
+                let d = Vector3::from_fn(|k, _| if k == j { h } else { 0.0 });
+                let diff = angles(d) - angles(-d);
+                diff[i] / (2.0 * h)
+            });
+            let cov = jac * att_cov * jac.transpose();
+            let expect = Vector3::new(cov[(0, 0)].sqrt(), cov[(1, 1)].sqrt(), cov[(2, 2)].sqrt());
+            let got = euler_sd(&c, &att_cov);
+            for k in 0..3 {
+                assert!((got[k] - expect[k]).abs() < 1e-6 * expect[k], "{r} {p} {y}: {got} vs {expect}");
+            }
+        }
+    }
 }

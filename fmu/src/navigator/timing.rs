@@ -16,6 +16,7 @@ use super::inputs::Aiding;
 use crate::filter::nav_error::correct;
 use crate::ins::NavState;
 use nalgebra::SVector;
+use std::borrow::Cow;
 use std::collections::VecDeque;
 
 /// The delay queue and the state history.
@@ -54,10 +55,12 @@ impl Timing {
 
     /// The aiding to fuse at communication time `now`, given what the host set now, and the
     /// communication time of the state it belongs to (`None`: the present one).
-    pub fn due(&mut self, aiding: &Aiding, now: f64, dt: f64) -> (Aiding, Option<f64>) {
+    /// Without an IMU offset that is the host's aiding itself, borrowed: an `Aiding` holds a
+    /// whole raw epoch (about 1 kB), not worth copying at every step.
+    pub fn due<'a>(&mut self, aiding: &'a Aiding, now: f64, dt: f64) -> (Cow<'a, Aiding>, Option<f64>) {
         if self.offset <= 0.0 {
             let at = (self.offset < 0.0).then_some(now + self.offset);
-            return (*aiding, at);
+            return (Cow::Borrowed(aiding), at);
         }
         if aiding.pvt.is_some() || aiding.raw.is_some() {
             let gnss = Aiding { zupt: false, ..*aiding };
@@ -70,7 +73,7 @@ impl Timing {
             out.pvt = a.pvt.or(out.pvt);
             out.raw = a.raw.or(out.raw);
         }
-        (out, None)
+        (Cow::Owned(out), None)
     }
 
     /// Apply a closed-loop correction `nav` (the estimated position, velocity and attitude
@@ -102,9 +105,8 @@ impl Timing {
 
     /// `aiding` with its PVT velocity moved forward over the receiver's velocity latency,
     /// by the INS velocity change between `at - L` and `at` (`current` when `at` is now).
-    pub fn compensate_velocity(&self, aiding: &mut Aiding, at: f64, current: &NavState) {
-        let Some(pvt) = aiding.pvt.as_mut() else { return };
-        if self.vel_latency <= 0.0 {
+    pub fn compensate_velocity(&self, aiding: &mut Cow<Aiding>, at: f64, current: &NavState) {
+        if aiding.pvt.is_none() || self.vel_latency <= 0.0 {
             return;
         }
         let then = self.state_at(at - self.vel_latency);
@@ -113,7 +115,7 @@ impl Timing {
         } else {
             Some(*current)
         };
-        if let (Some(then), Some(now)) = (then, now) {
+        if let (Some(then), Some(now), Some(pvt)) = (then, now, aiding.to_mut().pvt.as_mut()) {
             pvt.v_ned += now.v_ned - then.v_ned;
         }
     }
@@ -149,7 +151,8 @@ mod tests {
             v_ned: Vector3::new(2.0 * (now - 0.13), 0.0, 0.0),
             sd: [0.0; 3],
         };
-        let mut a = Aiding { zupt: false, pvt: Some(pvt), raw: None };
+        let set = Aiding { zupt: false, pvt: Some(pvt), raw: None };
+        let mut a = Cow::Borrowed(&set);
         t.compensate_velocity(&mut a, now, &state(2.0 * now));
         assert!((a.pvt.unwrap().v_ned.x - 2.0 * now).abs() < 1e-9, "{}", a.pvt.unwrap().v_ned.x);
     }

@@ -54,6 +54,13 @@ fn lon(t: f64) -> f64 {
     LON_DEG.to_radians() + SPEED * t / ((prime_vertical() + ALT) * lat().cos())
 }
 
+/// Latitude and longitude (deg) of the aircraft at time `t` (the truth a PVT receiver reports;
+/// the antenna is at the IMU).
+#[allow(dead_code)] // used by the master-pattern benchmark only
+pub fn geodetic_deg(t: f64) -> (f64, f64) {
+    (LAT_DEG, lon(t).to_degrees())
+}
+
 /// NED unit vectors (north, east, down) in ECEF at longitude `lon`.
 fn ned_axes(lon: f64) -> [V3; 3] {
     let (sl, cl) = lat().sin_cos();
