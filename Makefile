@@ -58,6 +58,7 @@ test: lint test-rust test-python
 bench: venv fmu
 	cargo bench -p gpsins
 	GPSINS_SO=$(CURDIR)/$(STAGE)/binaries/linux64/gpsins.so cargo bench -p fmu-tests --bench fmi2_step
+	GPSINS_SO=$(CURDIR)/$(STAGE)/binaries/linux64/gpsins.so cargo bench -p fmu-tests --bench master_pattern
 	$(PY) -m harness bench --fmu $(FMU)
 
 clean:

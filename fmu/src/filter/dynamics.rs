@@ -327,6 +327,9 @@ mod tests {
             match (i / 3, j / 3) {
                 (0, 0) => 1e-2 * l.v_ned.norm() / r.meridian,
                 (1, 0) if i == VEL + 2 => 1e-8 + 1e-2 * fm[(i, j)].abs(),
+                // Entry by entry (the Coriolis and transport sensitivities are 1e-9..1e-12 /s^2,
+                // a thousandth of the gravity gradient beside them).
+                (1, 0) => 1e-2 * fm[(i, j)].abs().max(expect[(i, j)].abs()) + 1e-15,
                 (b, 0) => 1e-2 * fm.fixed_view::<3, 3>(3 * b, 0).abs().max(),
                 _ => 1e-6 * fm[(i, j)].abs() + 1e-15,
             }

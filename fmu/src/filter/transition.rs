@@ -223,6 +223,21 @@ mod tests {
     }
 
     #[test]
+    fn nearly_equal_coupled_rates_take_the_series() {
+        // (a_r - a_c) t = 1e-7: the difference of exponentials would lose nine digits; the
+        // series k t exp((a_r + a_c) t / 2) is exact to (d t)^2 / 24.
+        let mut diag = SVector::<f64, 18>::zeros();
+        diag[15] = -0.05 + 1e-5;
+        diag[16] = -0.05;
+        let f = ErrorDynamics::new(diag, Some((15, 16, 1.5)));
+        let t = 0.01;
+        let d = diag[15] - diag[16];
+        let expect = 1.5 * t * (diag[16] * t).exp() * ((d * t).exp_m1() / (d * t));
+        let (_, _, phi) = Tail::of(&f, t).coupling.expect("coupled");
+        assert!((phi - expect).abs() < 1e-13 * expect, "{phi} vs {expect}");
+    }
+
+    #[test]
     fn one_tail_state_alone_is_the_whole_propagation_of_it() {
         let f = dynamics();
         let x = SVector::<f64, 18>::from_fn(|i, _| 0.3 * i as f64 - 2.0);

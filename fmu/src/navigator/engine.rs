@@ -166,7 +166,10 @@ impl Navigator {
         self.zupt.add(&corrected.dtheta, corrected.dt);
         self.bank.predict(&before, &k);
         self.time += inc.dt;
-        self.standstill.add(&corrected, self.time);
+        // Standstill detection serves only the automatic ZUPT (a fixed parameter).
+        if self.config.zupt_auto {
+            self.standstill.add(&corrected, self.time);
+        }
     }
 
     /// Add a batch's tally to the counters; an accepted scalar makes the solution aided.

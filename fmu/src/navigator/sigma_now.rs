@@ -31,7 +31,7 @@ const ENTRIES: [(usize, usize); 12] = [
     (ATT + 1, ATT + 2),
     (ATT + 2, ATT + 2),
 ];
-/// Polynomial degree in tau.
+/// Polynomial degree in tau (`at` spells out its Horner scheme).
 const DEGREE: usize = 5;
 
 /// Coefficients (ascending powers of tau) of the output entries of P over one interval.
@@ -101,7 +101,7 @@ impl SigmaPolynomial {
     pub fn at(&self, tau: f64) -> Sigmas {
         let mut v = [0.0; ENTRIES.len()];
         for (ve, c) in v.iter_mut().zip(&self.coef) {
-            *ve = c.iter().rev().fold(0.0, |acc, c| acc * tau + c);
+            *ve = c[0] + tau * (c[1] + tau * (c[2] + tau * (c[3] + tau * (c[4] + tau * c[5]))));
         }
         let sd = |k: usize| v[k].max(0.0).sqrt();
         let att = Matrix3::new(v[6], v[7], v[8], v[7], v[9], v[10], v[8], v[10], v[11]);

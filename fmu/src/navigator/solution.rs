@@ -171,8 +171,9 @@ fn euler_sd(c: &Matrix3<f64>, att_cov: &Matrix3<f64>) -> Vector3<f64> {
     let tp = -c[(2, 0)] / cp;
     let w = Matrix3::new(1.0, sr * tp, cr * tp, 0.0, cr, -sr, 0.0, sr / cp, cr / cp);
     let m = w * c.transpose();
-    let cov = m * att_cov * m.transpose();
-    Vector3::new(cov[(0, 0)].max(0.0).sqrt(), cov[(1, 1)].max(0.0).sqrt(), cov[(2, 2)].max(0.0).sqrt())
+    // Only the diagonal of M P M^T: row i of M against P, against row i.
+    let mp = m * att_cov;
+    Vector3::from_fn(|i, _| mp.row(i).dot(&m.row(i)).max(0.0).sqrt())
 }
 
 #[cfg(test)]
