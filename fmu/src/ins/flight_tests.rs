@@ -74,3 +74,35 @@ fn flying_east_along_a_parallel_keeps_latitude_speed_and_heading() {
     assert!((s.v_ned - v).norm() < 1e-4, "{:?}", s.v_ned - v);
     assert!(s.q_nb.angle_to(&q) < 1e-8, "heading {}", s.q_nb.angle_to(&q));
 }
+
+#[test]
+fn flying_north_along_a_meridian_follows_the_meridian_radius() {
+    // Level, heading north at 150 m/s and 10 km: latitude runs at v / (R_M(lat) + h), so the
+    // height in the meridian radius matters (2 h / R_M = 0.3 % of the latitude change, 30 m
+    // here). The body holds its NED attitude; each step's increments are the rates at the true
+    // midpoint of the step (NED turns at omega_ie + omega_en, the accelerometers see
+    // (2 omega_ie + omega_en) x v - g); the truth's latitude is integrated by RK4.
+    let (alt, v) = (10_000.0, Vector3::new(150.0, 0.0, 0.0));
+    let lat_rate = |lat: f64| v.x / (Radii::at(lat).meridian + alt);
+    let q = UnitQuaternion::identity();
+    let start = Geodetic::new(0.6, 0.2, alt);
+    let mut ins = Strapdown::new(NavState { pos: start, v_ned: v, q_nb: q }, MODEL);
+    let mut lat = start.lat;
+    for _ in 0..STEPS {
+        let k1 = lat_rate(lat);
+        let k2 = lat_rate(lat + 0.5 * DT * k1);
+        let k3 = lat_rate(lat + 0.5 * DT * k2);
+        let k4 = lat_rate(lat + DT * k3);
+        let mid = lat + 0.5 * DT * k2;
+        let p = Geodetic::new(mid, 0.2, alt);
+        let (w_ie, w_en) = (earth_rate_ned(mid), transport_rate_ned(mid, alt, &v, &Radii::at(mid)));
+        let f = (2.0 * w_ie + w_en).cross(&v) - gravity_ned(MODEL, &p);
+        ins.step(&ImuIncrement::from_rates(w_ie + w_en, f, DT));
+        lat += DT / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    }
+    let s = ins.state;
+    let rm = Radii::at(lat).meridian + alt;
+    assert!((s.pos.lat - lat).abs() * rm < 0.05, "along track {} m", (s.pos.lat - lat) * rm);
+    assert!((s.pos.alt - alt).abs() < 0.05 && (s.pos.lon - 0.2).abs() * rm < 0.05, "{:?}", s.pos);
+    assert!((s.v_ned - v).norm() < 1e-3, "{:?}", s.v_ned - v);
+}
