@@ -30,8 +30,8 @@ impl<const N: usize> ObsList<N> {
     /// Append an observation (ignored, with a debug assertion, beyond the capacity).
     pub fn push(&mut self, o: ScalarObs<N>) {
         debug_assert!(self.len < CAPACITY, "observation list full");
-        if self.len < CAPACITY {
-            self.items[self.len] = o;
+        if let Some(slot) = self.items.get_mut(self.len) {
+            *slot = o;
             self.len += 1;
         }
     }

@@ -100,10 +100,11 @@ mod tests {
         assert_eq!(o.h[CLOCK_DRIFT], -1.0);
         assert!((o.r - 0.0025).abs() < 1e-18, "variance sd^2: {}", o.r);
         // The position columns are neglected (see observe): check that they are below 2e-4 per m.
+        // The others to 1e-8 relative: the 1 / k factor of the rate (1 + 3e-6 here) must show.
         check_h_neglecting::<TIGHT_N, _>(
             &m,
             &ctx,
-            1e-4,
+            1e-8,
             &[(POS, 2e-4), (POS + 1, 2e-4), (POS + 2, 2e-4)],
             raise,
         );
