@@ -13,7 +13,7 @@ mod scene;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use fmu_tests::scene::{COUNTERS as OUT_INTS, FIX, IMU, STATE};
-use fmu_tests::{Fmu, Instance, OK};
+use fmu_tests::{Api, Fmu, Instance, OK};
 use gpsins::fmi2::groups::{names_of, Group};
 use gpsins::fmi2::variables::CHANNEL_FIELDS;
 use gpsins::fmi2::VarType::Boolean;
@@ -28,50 +28,6 @@ const WARMUP_S: usize = 30;
 const TRACK_S: usize = 300;
 /// IMU steps per GNSS epoch (100 Hz IMU, 1 Hz GNSS).
 const STEPS_PER_EPOCH: usize = 100;
-
-type Comp = *mut c_void;
-type DoStep = unsafe extern "C" fn(Comp, f64, f64, c_int) -> c_int;
-type SetReal = unsafe extern "C" fn(Comp, *const c_uint, usize, *const f64) -> c_int;
-type SetInt = unsafe extern "C" fn(Comp, *const c_uint, usize, *const c_int) -> c_int;
-type GetReal = unsafe extern "C" fn(Comp, *const c_uint, usize, *mut f64) -> c_int;
-type GetInt = unsafe extern "C" fn(Comp, *const c_uint, usize, *mut c_int) -> c_int;
-type GetState = unsafe extern "C" fn(Comp, *mut *mut c_void) -> c_int;
-type SetState = unsafe extern "C" fn(Comp, *mut c_void) -> c_int;
-
-/// The FMI functions, resolved once (a symbol lookup per call would be timed otherwise).
-#[derive(Clone, Copy)]
-struct Api {
-    do_step: DoStep,
-    set_real: SetReal,
-    set_int: SetInt,
-    set_bool: SetInt,
-    get_real: GetReal,
-    get_int: GetInt,
-    get_bool: GetInt,
-    get_state: GetState,
-    set_state: SetState,
-    free_state: GetState,
-}
-
-impl Api {
-    fn new(fmu: &Fmu) -> Api {
-        // SAFETY: the FMI 2.0 signatures of these functions.
-        unsafe {
-            Api {
-                do_step: *fmu.sym::<DoStep>("fmi2DoStep"),
-                set_real: *fmu.sym::<SetReal>("fmi2SetReal"),
-                set_int: *fmu.sym::<SetInt>("fmi2SetInteger"),
-                set_bool: *fmu.sym::<SetInt>("fmi2SetBoolean"),
-                get_real: *fmu.sym::<GetReal>("fmi2GetReal"),
-                get_int: *fmu.sym::<GetInt>("fmi2GetInteger"),
-                get_bool: *fmu.sym::<GetInt>("fmi2GetBoolean"),
-                get_state: *fmu.sym::<GetState>("fmi2GetFMUstate"),
-                set_state: *fmu.sym::<SetState>("fmi2SetFMUstate"),
-                free_state: *fmu.sym::<GetState>("fmi2FreeFMUstate"),
-            }
-        }
-    }
-}
 
 /// Outputs the Python harness reads at every step (every output): the navigation state and the
 /// GNSS fix.

@@ -15,10 +15,10 @@
 mod scene;
 
 use fmu_tests::scene::{FIX, IMU, STATE};
-use fmu_tests::{Fmu, OK};
+use fmu_tests::{Api, Fmu, OK};
 use gpsins::fmi2::variables::CHANNEL_FIELDS;
 use scene::{ALT, CHANNELS, DT, LAT_DEG, LON_DEG, SPEED};
-use std::ffi::{c_int, c_uint, c_void};
+use std::ffi::{c_int, c_uint};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
@@ -26,37 +26,6 @@ use std::time::{Duration, Instant};
 /// Length of the flight (s) and IMU steps per GNSS epoch.
 const FLIGHT_S: usize = 600;
 const STEPS_PER_EPOCH: usize = 100;
-
-type Comp = *mut c_void;
-type DoStep = unsafe extern "C" fn(Comp, f64, f64, c_int) -> c_int;
-type SetReal = unsafe extern "C" fn(Comp, *const c_uint, usize, *const f64) -> c_int;
-type SetInt = unsafe extern "C" fn(Comp, *const c_uint, usize, *const c_int) -> c_int;
-type GetReal = unsafe extern "C" fn(Comp, *const c_uint, usize, *mut f64) -> c_int;
-
-/// The functions a master calls in its loop, resolved once.
-#[derive(Clone, Copy)]
-struct Api {
-    do_step: DoStep,
-    set_real: SetReal,
-    set_int: SetInt,
-    set_bool: SetInt,
-    get_real: GetReal,
-}
-
-impl Api {
-    fn new(fmu: &Fmu) -> Api {
-        // SAFETY: the FMI 2.0 signatures of these functions.
-        unsafe {
-            Api {
-                do_step: *fmu.sym::<DoStep>("fmi2DoStep"),
-                set_real: *fmu.sym::<SetReal>("fmi2SetReal"),
-                set_int: *fmu.sym::<SetInt>("fmi2SetInteger"),
-                set_bool: *fmu.sym::<SetInt>("fmi2SetBoolean"),
-                get_real: *fmu.sym::<GetReal>("fmi2GetReal"),
-            }
-        }
-    }
-}
 
 /// The GNSS a case feeds at each epoch.
 #[derive(Clone, Copy, PartialEq)]

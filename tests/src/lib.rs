@@ -412,6 +412,63 @@ impl Fmu {
     }
 }
 
+/// A component pointer.
+pub type Comp = *mut c_void;
+type DoStep = unsafe extern "C" fn(Comp, f64, f64, c_int) -> c_int;
+type SetReal = unsafe extern "C" fn(Comp, *const c_uint, usize, *const f64) -> c_int;
+type SetInt = unsafe extern "C" fn(Comp, *const c_uint, usize, *const c_int) -> c_int;
+type GetReal = unsafe extern "C" fn(Comp, *const c_uint, usize, *mut f64) -> c_int;
+type GetInt = unsafe extern "C" fn(Comp, *const c_uint, usize, *mut c_int) -> c_int;
+type GetState = unsafe extern "C" fn(Comp, *mut *mut c_void) -> c_int;
+type SetState = unsafe extern "C" fn(Comp, *mut c_void) -> c_int;
+
+/// The FMI functions a master calls in its loop, resolved once (the benchmarks would otherwise
+/// time a symbol lookup per call).
+#[derive(Clone, Copy)]
+pub struct Api {
+    /// fmi2DoStep.
+    pub do_step: DoStep,
+    /// fmi2SetReal.
+    pub set_real: SetReal,
+    /// fmi2SetInteger.
+    pub set_int: SetInt,
+    /// fmi2SetBoolean.
+    pub set_bool: SetInt,
+    /// fmi2GetReal.
+    pub get_real: GetReal,
+    /// fmi2GetInteger.
+    pub get_int: GetInt,
+    /// fmi2GetBoolean.
+    pub get_bool: GetInt,
+    /// fmi2GetFMUstate.
+    pub get_state: GetState,
+    /// fmi2SetFMUstate.
+    pub set_state: SetState,
+    /// fmi2FreeFMUstate.
+    pub free_state: GetState,
+}
+
+impl Api {
+    /// The functions of `fmu`.
+    pub fn new(fmu: &Fmu) -> Api {
+        // SAFETY: the FMI 2.0 signatures of these functions.
+        unsafe {
+            Api {
+                do_step: *fmu.sym::<DoStep>("fmi2DoStep"),
+                set_real: *fmu.sym::<SetReal>("fmi2SetReal"),
+                set_int: *fmu.sym::<SetInt>("fmi2SetInteger"),
+                set_bool: *fmu.sym::<SetInt>("fmi2SetBoolean"),
+                get_real: *fmu.sym::<GetReal>("fmi2GetReal"),
+                get_int: *fmu.sym::<GetInt>("fmi2GetInteger"),
+                get_bool: *fmu.sym::<GetInt>("fmi2GetBoolean"),
+                get_state: *fmu.sym::<GetState>("fmi2GetFMUstate"),
+                set_state: *fmu.sym::<SetState>("fmi2SetFMUstate"),
+                free_state: *fmu.sym::<GetState>("fmi2FreeFMUstate"),
+            }
+        }
+    }
+}
+
 /// One live instance; freed on drop.
 pub struct Instance<'a> {
     fmu: &'a Fmu,
