@@ -179,3 +179,8 @@ fmi2Status fmi2DoStep(fmi2Component c, double t, double dt, int no_prior) {
     write_outputs(s);
     return OK;
 }
+
+/* No FMU state (the master-pattern benchmark never asks for it; the test kit resolves these). */
+fmi2Status fmi2GetFMUstate(fmi2Component c, void **state) { (void)c; (void)state; return ERROR; }
+fmi2Status fmi2SetFMUstate(fmi2Component c, void *state) { (void)c; (void)state; return ERROR; }
+fmi2Status fmi2FreeFMUstate(fmi2Component c, void **state) { (void)c; (void)state; return ERROR; }
