@@ -1,8 +1,10 @@
 """Per-file tally of a cargo-mutants run, with the survivors listed in mutants/equivalent.md
 counted apart: `python3 mutants/tally.py mutants.out [more.out ...]` prints a Markdown table.
 
-A later run of the same mutant (e.g. `--re` after new tests, or a re-run of a changed file)
-replaces the earlier outcome; mutants are identified by their cargo-mutants name.
+A later run of the same mutant (e.g. `--re` after new tests) replaces the earlier outcome;
+mutants are identified by their cargo-mutants name. `--whole FILE` (repeatable) says a later
+run covered FILE entirely (after its code changed, so the names moved): its earlier outcomes
+are dropped.
 """
 
 import json
@@ -24,15 +26,20 @@ def equivalent_names() -> set[str]:
     return names
 
 
-def outcomes(dirs: list[str]) -> dict[str, tuple[str, str]]:
-    """Mutant name -> (file, summary), the last run winning."""
+def outcomes(dirs: list[str], whole: set[str]) -> dict[str, tuple[str, str]]:
+    """Mutant name -> (file, summary), the last run winning; for a file in `whole`, only the
+    last run that has it counts."""
     out = {}
     for d in dirs:
+        run = {}
         for o in json.loads((Path(d) / "outcomes.json").read_text())["outcomes"]:
             m = o["scenario"]
             if not isinstance(m, dict) or "Mutant" not in m:
                 continue  # the baseline
-            out[m["Mutant"]["name"]] = (m["Mutant"]["file"], o["summary"])
+            run[m["Mutant"]["name"]] = (m["Mutant"]["file"], o["summary"])
+        covered = {f for f, _ in run.values()} & whole
+        out = {k: v for k, v in out.items() if v[0] not in covered}
+        out.update(run)
     return out
 
 
@@ -40,7 +47,12 @@ def main() -> None:
     """Print the table for the output directories named on the command line."""
     equivalent = equivalent_names()
     per_file: dict[str, Counter] = defaultdict(Counter)
-    for name, (file, summary) in outcomes(sys.argv[1:]).items():
+    args, whole = sys.argv[1:], set()
+    while "--whole" in args:
+        i = args.index("--whole")
+        whole.add(args[i + 1])
+        del args[i : i + 2]
+    for name, (file, summary) in outcomes(args, whole).items():
         kind = {
             "CaughtMutant": "caught",
             "MissedMutant": "missed",
