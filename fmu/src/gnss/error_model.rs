@@ -37,6 +37,15 @@ mod tests {
     use super::*;
 
     #[test]
+    fn total_variance_adds_white_and_elevation_scaled_correlated_parts() {
+        let m = RangeErrorModel { white: 0.7, correlated: 2.0, rate: 0.05 };
+        for el in [0.2, 0.6, std::f64::consts::FRAC_PI_2] {
+            let expect = 0.49 + (2.0 * obliquity(el)).powi(2);
+            assert!((m.total_var(el) - expect).abs() < 1e-12, "{el}: {}", m.total_var(el));
+        }
+    }
+
+    #[test]
     fn obliquity_is_one_at_zenith_and_about_three_at_the_horizon() {
         assert!((obliquity(std::f64::consts::FRAC_PI_2) - (1.0 + 16.0 * 0.03f64.powi(3))).abs() < 1e-12);
         assert!((obliquity(0.0) - 3.3819).abs() < 1e-3);

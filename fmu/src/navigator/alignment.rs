@@ -104,7 +104,10 @@ impl Aligner {
             if self.done_blocks.1 > 0.0 {
                 let reference = self.done_blocks.0 / self.done_blocks.1;
                 let change = (mean - reference).norm();
-                if change > MAX_SUSTAINED_FORCE {
+                // At rest, gravity turns with the Earth in this frozen frame: up to g W t away
+                // from the mean of the blocks before (the allowance the turn test has too), or
+                // a long alignment at rest would be refused as motion.
+                if change > MAX_SUSTAINED_FORCE + reference.norm() * OMEGA_IE * self.time {
                     return Err(MotionDetected(format!(
                         "sustained specific force change {change:.3} m/s^2 over {BLOCK} s"
                     )));

@@ -154,3 +154,19 @@ fn the_reported_heading_sigma_follows_the_gyro_bias_theory() {
     let expect = (1.5e-8 / (OMEGA_IE * lat.cos())).hypot(2.5e-4 * lat.tan() / 9.8);
     assert!((yaw - expect).abs() < 1e-12 && (tilt - 2.5e-4 / 9.8).abs() < 1e-12);
 }
+
+#[test]
+fn a_long_alignment_at_rest_is_not_motion_though_the_earth_turns_the_body() {
+    // 20 minutes at rest: the Earth turns the body 0.088 rad in inertial space and gravity with
+    // it by 0.86 m/s^2 in the frozen frame, both past their at-rest limits (0.1 rad, 0.2 m/s^2)
+    // without the allowances that grow with the Earth rate; with them no motion is reported.
+    // A turn the Earth does not explain is still motion.
+    let lat = 45f64.to_radians();
+    let e = Euler { roll: 0.01, pitch: 0.02, yaw: 0.3 };
+    let at_rest = window(lat, &e, Vector3::zeros(), Vector3::zeros(), 1200.0, &still);
+    assert!(at_rest.is_ok(), "{:?}", at_rest.err().map(|m| m.0));
+    // The gyros add 1.5e-4 rad/s about the body's x axis (near north here): 0.18 rad more in
+    // 20 minutes, with nothing in the accelerometers to match.
+    let turned = window(lat, &e, Vector3::zeros(), Vector3::new(1.5e-4, 0.0, 0.0), 1200.0, &still);
+    assert!(turned.is_err(), "a turn beyond the Earth's is motion");
+}

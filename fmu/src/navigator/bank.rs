@@ -198,6 +198,18 @@ pub(super) mod tests {
     }
 
     #[test]
+    fn an_alignment_sets_the_attitude_variances_and_clears_their_correlations() {
+        for mode in [Mode::Loose, Mode::Tight] {
+            let mut b = Bank::new(&config(mode));
+            b.set_attitude_sd(2e-3, 3e-2);
+            let (_, _, att) = b.sd();
+            assert!((att[(0, 0)] - 4e-6).abs() < 1e-18 && (att[(1, 1)] - 4e-6).abs() < 1e-18, "{att}");
+            assert!((att[(2, 2)] - 9e-4).abs() < 1e-16, "{att}");
+            assert!(att[(0, 1)] == 0.0 && att[(0, 2)] == 0.0 && att[(1, 2)] == 0.0);
+        }
+    }
+
+    #[test]
     fn clock_bias_integrates_the_clock_drift() {
         // The tight filter's clock bias must follow its drift: 1 s at 3 m/s moves it by 3 m,
         // and the drift's uncertainty feeds the bias's.
