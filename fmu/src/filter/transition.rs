@@ -76,13 +76,10 @@ pub fn propagate_tail_state<const N: usize>(
     i: usize,
 ) -> f64 {
     debug_assert!(i >= CORE, "state {i} is not in the tail");
-    let coupled_in = f.coupling.filter(|&(r, _, _)| r == i).map(|(r, c, k)| {
-        let phi = coupled(f, (r, c, k), t, decay(f, r, t), decay(f, c, t));
-        phi * x[c]
-    });
-    let v = x[i] * decay(f, i, t);
-    match coupled_in {
-        Some(add) => v + add,
+    let d = decay(f, i, t);
+    let v = x[i] * d;
+    match f.coupling.filter(|&(r, _, _)| r == i) {
+        Some((r, c, k)) => v + coupled(f, (r, c, k), t, d, decay(f, c, t)) * x[c],
         None => v,
     }
 }

@@ -94,8 +94,9 @@ impl<const N: usize> Filter<N> {
         self.interval.clear();
     }
 
-    /// The error-state estimate propagated to now, leaving the filter as it is. In closed loop
-    /// the INS block is zero between updates and only the tail moves, which needs no F.
+    /// The error-state estimate propagated to now, leaving the filter as it is. The outputs
+    /// need it only in open loop: between closed-loop updates the INS block is zero, and
+    /// [`Filter::ins_error`] and [`Filter::tail_now`] skip the whole-state extrapolation.
     pub fn state_now(&self) -> SVector<f64, N> {
         let x = &self.ekf.x;
         // Nothing to move (free inertial, or closed loop with no tail estimate): Phi 0 = 0.
@@ -104,11 +105,7 @@ impl<const N: usize> Filter<N> {
         }
         let Some(mean) = self.interval.mean() else { return *x };
         let mut f = self.dynamics;
-        if x.fixed_rows::<CORE>(0).iter().any(|v| *v != 0.0) {
-            f.set_ins(&mean, self.ba_rate, self.bg_rate);
-        } else {
-            f.core = nalgebra::SMatrix::zeros();
-        }
+        f.set_ins(&mean, self.ba_rate, self.bg_rate);
         propagate_state(&f, x, self.interval.duration())
     }
 
