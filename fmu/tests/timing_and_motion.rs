@@ -130,3 +130,29 @@ fn corrections_reach_the_state_history_of_an_early_imu() {
     let worst = early_imu_velocity_error();
     assert!(worst < 0.05, "velocity error {worst} m/s");
 }
+
+/// Tight coupling aligning in motion from its own raw fix, with an initial position that says
+/// nothing (a user leaves it at the interface's default (0, 0, 0), a third of the globe from a
+/// user in Colorado): the first fix must not be masked from there. Here it is the antipode,
+/// where every satellite of the sky is below the horizon.
+#[test]
+fn tight_in_motion_alignment_needs_no_initial_position() {
+    let mut c = config(Mode::Tight);
+    c.align = Alignment::InMotion;
+    let p = truth(0.0).pos;
+    c.init.pos = gpsins::earth::Geodetic::new(-p.lat, p.lon - std::f64::consts::PI, 0.0);
+    let mut nav = Navigator::new(c).unwrap();
+    let mut aligned_at = None;
+    for k in 0..1500 {
+        let raw = (k % STEPS_PER_EPOCH == 0 && k >= 500).then(|| epoch(k as f64 * DT, 8));
+        let report = nav.step(&imu(), &Aiding { zupt: false, pvt: None, raw });
+        if report.events.iter().any(|e| e.contains("aligned in motion")) {
+            aligned_at = Some(k);
+        }
+    }
+    assert_eq!(aligned_at, Some(500), "at the first epoch");
+    let (s, t) = (nav.solution(), truth(1500.0 * DT));
+    assert_eq!(s.status, Status::Aided);
+    assert!(s.gnss.valid && s.gnss.sats == 8, "{:?}", s.gnss);
+    assert!((s.lat - t.pos.lat).abs() * 6.378e6 < 1.0, "{}", s.lat - t.pos.lat);
+}

@@ -3,6 +3,7 @@
 Example:
     python -m harness replay data/walk_0827 --outage 40:15:45 --out report
     python -m harness replay data/walk_0827 --outage off
+    python -m harness replay data/walk_0827 --raw data/walk_0827/gnss_1730.ubx
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import json
 from dataclasses import replace
 from pathlib import Path
 
+from harness.gnss_raw.pipeline import DEFAULT_MASK_DEG
 from harness.interface import add_fmu_argument
 from harness.logs import LogError
 from harness.replay.config import ConfigError, load_config
@@ -53,6 +55,19 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         action="store_true",
         help="only test the config's imu_mount_* against the data (rest, yaw rate, heading)",
     )
+    p.add_argument(
+        "--raw",
+        default=None,
+        metavar="UBX",
+        help="a raw u-blox log (RXM-RAWX/SFRBX) in place of the data set's position solution: "
+        "tightly coupled (mode 3) on its pseudoranges and Doppler, same scoring and report",
+    )
+    p.add_argument(
+        "--causal",
+        action="store_true",
+        help="with --raw: an ephemeris only from its reception on (real time), not from "
+        "anywhere in the log (post-processing)",
+    )
     p.add_argument("--out", default="report", help="folder for the figures and JSON")
     p.set_defaults(func=cmd_replay)
     return p
@@ -66,6 +81,8 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
     if not Path(args.fmu).is_file():
         raise SystemExit(f"error: FMU {args.fmu} not found; build it with `make fmu`")
+    if args.causal and not args.raw:
+        raise SystemExit("error: --causal applies to --raw only")
     try:
         cfg = load_config(args.dataset)
         if args.reference_quality:
@@ -85,7 +102,13 @@ def cmd_replay(args: argparse.Namespace) -> int:
         outside = {"off": frozenset(), "on": PARTS}.get(args.outside)
         if outside is None:
             outside = missing_features(args.fmu)
-        replay = run_replay(cfg, args.fmu, args.outage, args.seconds, args.runner, outside)
+        raw = None
+        if args.raw:
+            from harness.replay.raw import read_raw
+
+            mask = float(cfg.parameters.get("elevation_mask", DEFAULT_MASK_DEG))
+            raw = read_raw(args.raw, mask, args.causal)
+        replay = run_replay(cfg, args.fmu, args.outage, args.seconds, args.runner, outside, raw)
     except (ConfigError, LogError, ValueError) as e:
         raise SystemExit(f"error: {e}") from e
     s = score(replay)

@@ -14,11 +14,14 @@ from harness.interface import interface
 from harness.replay import outside as dev
 from harness.replay.config import ConfigError, ReplayConfig, check_against_fmu
 from harness.replay.outages import Outages, parse_outages
+from harness.replay.raw import RawFeed, raw_parameters
 from harness.replay.sources import Sources, load_sources
 from harness.replay.timeline import Timeline, build_timeline
 
 #: The output groups a replay records (solution, its sigmas, status, measurement counters).
 OUTPUT_GROUPS = ("solution", "sigmas", "status", "counters")
+#: What a raw replay adds: satellites used, the receiver clock and the FMU's own GNSS fix.
+RAW_OUTPUT_GROUPS = ("tight_update", "clock", "gnss_fix")
 
 
 @dataclass
@@ -72,16 +75,26 @@ def prepare(
     outage_spec: str | None,
     seconds: float | None = None,
     outside: frozenset[str] = frozenset(),
+    raw: RawFeed | None = None,
 ) -> tuple[Sources, Timeline, Outages, dict[str, Any], list[str]]:
     """Read, check and lay out everything a run needs; raise before the FMU is touched.
 
     `outside` names the FMU features the harness stands in for (`mount`, `align`; see
-    `outside.py`), for development against an FMU that lacks them."""
+    `outside.py`), for development against an FMU that lacks them. `raw` feeds a raw receiver
+    log's channels instead of the data set's position solution (tight coupling, `raw.py`)."""
+    if raw is not None and outside:
+        raise ConfigError("--raw needs an FMU with imu_mount_* and align=2 (no --outside)")
     variables = {v.name: v for v in read_model_description(str(fmu)).modelVariables}
-    src = load_sources(cfg)
+    src = load_sources(cfg, None if raw is None else raw.track)
     notes = list(src.notes)
     params = dict(cfg.parameters)
-    values = fix_values(src, cfg.gnss.sigmas)
+    if raw is None:
+        values = fix_values(src, cfg.gnss.sigmas)
+        fix_time = src.gnss.time
+    else:
+        params, raw_notes = raw_parameters(params, raw.front_end.mask_deg)
+        notes += raw.notes() + raw_notes
+        values, fix_time = raw.values, raw.time
     gyro, accel, t = src.imu.gyro, src.imu.accel, src.imu_gpst
     if seconds is not None:
         keep = t <= t[0] + seconds
@@ -94,13 +107,19 @@ def prepare(
     check_against_fmu(list(params), variables, "parameter", f"{cfg.path} [fmu.parameters]")
     check_against_fmu(list(values), variables, "input", f"{cfg.path} [gnss]")
     spec = cfg.outages if outage_spec is None else outage_spec
-    outages = parse_outages(spec, float(src.gnss.time[0]), float(src.gnss.time[-1]))
-    fed = ~outages.inside(src.gnss.time) & (src.gnss.time < t[-1])
+    outages = parse_outages(spec, float(fix_time[0]), float(fix_time[-1]))
+    fed = ~outages.inside(fix_time) & (fix_time > t[0]) & (fix_time < t[-1])
     imu_names = interface(fmu).names("imu_rates")
     timeline = build_timeline(
-        t, gyro, accel, src.gnss.time[fed], {k: v[fed] for k, v in values.items()}, imu_names
+        t, gyro, accel, fix_time[fed], {k: v[fed] for k, v in values.items()}, imu_names
     )
-    notes.append(f"{int(np.sum(~fed))} of {len(fed)} fixes withheld (outages, slice end)")
+    what = "fixes" if raw is None else "raw epochs"
+    notes.append(
+        f"{int(np.sum(~fed))} of {len(fed)} {what} withheld (outages, outside the IMU log)"
+    )
+    if raw is not None:
+        # The raw channels count epochs on their own counter.
+        timeline.inputs.integer["gnss_epoch"] = timeline.inputs.integer.pop("gps_fix")
     return src, timeline, outages, params, notes
 
 
@@ -111,10 +130,12 @@ def run_replay(
     seconds: float | None = None,
     runner: str = "fmpy",
     outside: frozenset[str] = frozenset(),
+    raw: RawFeed | None = None,
 ) -> Replay:
-    """Run the data set through the FMU with FMPy (`runner="fmpy"`) or `gpsins-hil`."""
-    src, tl, outages, params, notes = prepare(cfg, fmu, outage_spec, seconds, outside)
-    wanted = interface(fmu).names(*OUTPUT_GROUPS)
+    """Run the data set through the FMU with FMPy (`runner="fmpy"`) or `gpsins-hil`; with
+    `raw`, tightly coupled on a raw receiver log (see `prepare`)."""
+    src, tl, outages, params, notes = prepare(cfg, fmu, outage_spec, seconds, outside, raw)
+    wanted = interface(fmu).names(*OUTPUT_GROUPS, *(() if raw is None else RAW_OUTPUT_GROUPS))
     if runner == "fmpy":
         run = run_fmu(fmu, params, tl.inputs, outputs=wanted, start_time=float(tl.inputs.times[0]))
         t, outputs = run.t, run.outputs

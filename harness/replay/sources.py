@@ -60,16 +60,17 @@ def _check_gaps(imu: ImuLog, t: np.ndarray, max_gap: float) -> None:
         )
 
 
-def load_sources(cfg: ReplayConfig) -> Sources:
-    """Read every log of `cfg`; raise `LogError` on what cannot be trusted."""
+def load_sources(cfg: ReplayConfig, gnss: PosLog | None = None) -> Sources:
+    """Read every log of `cfg`; raise `LogError` on what cannot be trusted. `gnss` replaces the
+    data set's position solution (every epoch of it is used: `replay --raw`)."""
     notes: list[str] = []
     imu = read_imu_csv(cfg.imu.file, cfg.imu.columns)
     notes += [f"{imu.path.name}: skipped {s}" for s in imu.skipped.describe()]
     t, clock = _gpst(cfg, imu, notes)
     _check_gaps(imu, t, cfg.imu.max_gap)
-    pos = read_pos(cfg.gnss.file)
+    pos = read_pos(cfg.gnss.file) if gnss is None else gnss
     notes += [f"{pos.path.name}: skipped {s}" for s in pos.skipped.describe()]
-    used = np.isin(pos.q, cfg.gnss.quality)
+    used = np.isin(pos.q, cfg.gnss.quality) if gnss is None else np.ones(len(pos.q), bool)
     inside = (pos.time > t[0]) & (pos.time < t[-1])
     if not np.any(used & inside):
         raise LogError(

@@ -248,3 +248,43 @@ def test_a_solution_without_velocities_is_refused(tmp_path, fmu_path):
     cfg.gnss.file.write_text(POS_HEAD + "".join(short))
     with pytest.raises(ConfigError, match="gnss.pos: no velocities"):
         prepare(cfg, fmu_path, "off")
+
+
+@pytest.fixture(scope="module")
+def walk_raw_slice(fmu_path):
+    from harness.replay.raw import read_raw
+    from harness.replay.run import run_replay
+
+    raw = read_raw(f"{WALK}/gnss_1730.ubx")
+    return run_replay(load_config(WALK), fmu_path, "40:15:45", seconds=60.0, raw=raw)
+
+
+def test_walk_raw_replay_is_tightly_coupled_on_the_receivers_channels(walk_raw_slice):
+    """`replay --raw`: the same walk on the u-blox log's pseudoranges and Doppler (four GPS
+    satellites with ephemerides), aligned in motion from the FMU's own fix. The error is the
+    satellites' own (the single-point fix is 8.47 m off horizontally over the log, RTKLIB's
+    SPP the same): coupling cannot remove it, but must not add to it much."""
+    from harness.replay.score import score
+
+    r = walk_raw_slice
+    assert r.params["mode"] == 3 and any("receiver model" in n for n in r.notes)
+    out = r.outputs
+    assert (out["nav_status"] != 3).all() and np.isfinite(out["nav_lat"]).all()
+    navigating = out["nav_status"] != 0
+    assert np.mean(out["sats_used"][navigating] == 4) > 0.8
+    f = {k: v for k, (v, _) in score(r).figures.items()}
+    assert f["aligned_at"] < 20.0  # the walk starts about 12 s in
+    assert f["outages_scored"] == 1
+    assert f["outside_h_rms"] < 1.15 * 8.47
+    assert f["inside_3sigma"] >= 0.9
+
+
+def test_raw_replay_refuses_a_missing_log_and_the_fallback(tmp_path, fmu_path):
+    from harness.replay.raw import RawFeed, read_raw
+
+    with pytest.raises(ValueError, match="nope.ubx: raw log not found"):
+        read_raw(tmp_path / "nope.ubx")
+    cfg = load_config(WALK)
+    raw = RawFeed.__new__(RawFeed)  # never read: the refusal comes first
+    with pytest.raises(ConfigError, match="--raw needs an FMU"):
+        prepare(cfg, fmu_path, None, 10.0, frozenset({"mount"}), raw)

@@ -9,7 +9,7 @@ use super::engine::{Navigator, StepReport};
 use super::in_motion::InMotion;
 use super::inputs::Aiding;
 use crate::attitude::{dcm_from_euler, Quat};
-use crate::earth::{earth_rate_ned, gravity_ned, Geodetic};
+use crate::earth::{earth_rate_ned, geodetic_to_ecef, gravity_ned, Geodetic};
 use crate::gnss::{check_epoch, solve};
 use crate::ins::{ImuIncrement, Strapdown};
 use nalgebra::{Rotation3, Vector3};
@@ -103,8 +103,14 @@ impl Navigator {
         if let Some(raw) = &aiding.raw {
             let (clean, why) = check_epoch(raw);
             report.refused.extend(why);
-            let start =
-                if self.ins.state.pos.alt.abs() < 1.0e6 { self.antenna_ecef() } else { Vector3::zeros() };
+            // Before navigating, the INS position is only the initial guess, often left at its
+            // default (0, 0, 0), where every satellite of the user's sky is below the mask: the
+            // first fix starts from the Earth's centre, later ones from the last fix.
+            let start = if self.gnss.sats > 0 {
+                geodetic_to_ecef(&Geodetic::new(self.gnss.lat, self.gnss.lon, self.gnss.alt))
+            } else {
+                Vector3::zeros()
+            };
             let fix = solve(&clean, start, self.config.elevation_mask, &self.range_model()).ok();
             self.gnss.record(fix.as_ref());
             seen = fix.map(|f| GnssSeen {
