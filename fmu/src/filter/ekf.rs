@@ -136,8 +136,12 @@ impl<const N: usize> Ekf<N> {
     /// True when the state and covariance are finite. Checking the diagonal suffices: an
     /// infinite or NaN off-diagonal term of a covariance spreads into the diagonal at the next
     /// propagation or update, and it is an O(N) check on every step instead of O(N^2).
+    /// One sum, not a test per entry (it runs every step): a NaN or an infinity makes the sum
+    /// non-finite, and so does an overflow, which only entries near 1e308 (absurd for a
+    /// navigation filter) can cause.
     pub fn is_finite(&self) -> bool {
-        self.x.iter().all(|v| v.is_finite()) && (0..N).all(|i| self.p[(i, i)].is_finite())
+        let diagonal = (0..N).map(|i| self.p[(i, i)]);
+        self.x.iter().copied().chain(diagonal).sum::<f64>().is_finite()
     }
 }
 

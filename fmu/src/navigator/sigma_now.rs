@@ -56,7 +56,7 @@ impl SigmaPolynomial {
         let mut g_n = [[0.0; CORE]; NAV];
         for (g, fi) in g_n.iter_mut().zip(&f_n) {
             for (k, fk) in f_n.iter().enumerate() {
-                axpy(g, fi[k], fk);
+                sparse_axpy(g, fi[k], fk);
             }
             for k in NAV..CORE {
                 g[k] += fi[k] * fc[(k, k)];
@@ -69,7 +69,7 @@ impl SigmaPolynomial {
             std::array::from_fn(|i| {
                 let mut r = [0.0; CORE];
                 for (k, pk) in pc.iter().enumerate() {
-                    axpy(&mut r, m[i][k], pk);
+                    sparse_axpy(&mut r, m[i][k], pk);
                 }
                 r
             })
@@ -119,10 +119,13 @@ pub fn sigmas_of<const N: usize>(p: &SMatrix<f64, N, N>) -> Sigmas {
 /// One row of the INS block (15 columns).
 type Row = [f64; CORE];
 
-/// y += a x.
-fn axpy(y: &mut Row, a: f64, x: &Row) {
-    for (yi, xi) in y.iter_mut().zip(x) {
-        *yi += a * xi;
+/// y += a x, skipped for a = 0: about half of F's navigation rows are structural zeros, and
+/// y + 0 x = y for a finite x (P is checked finite every step), so the sums are unchanged.
+fn sparse_axpy(y: &mut Row, a: f64, x: &Row) {
+    if a != 0.0 {
+        for (yi, xi) in y.iter_mut().zip(x) {
+            *yi += a * xi;
+        }
     }
 }
 
