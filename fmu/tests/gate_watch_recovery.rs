@@ -84,6 +84,25 @@ fn tight_recovers_from_a_receiver_clock_jump() {
     assert_eq!(last.meas_rejected, run[58].0.meas_rejected);
 }
 
+/// A jump of both the clock and its drift: every scalar is refused until the watch fires, and
+/// the satellites fused after the widening then count as used.
+#[test]
+fn tight_counts_the_satellites_fused_after_the_widening() {
+    let run = fly(scene::config(Mode::Tight), 30, |k| {
+        let mut e = scene::epoch(k as f64, 8);
+        if k >= 20 {
+            e.channels.iter_mut().flatten().for_each(|s| {
+                s.pr += 3000.0;
+                s.prr += 30.0;
+            });
+        }
+        Aiding { raw: Some(e), ..Default::default() }
+    });
+    let fired = (0..run.len()).find(|k| !run[*k].1.is_empty()).expect("the watch fires");
+    assert!(run[fired].1.iter().any(|e| e.contains("PseudorangeRate")), "{:?}", run[fired].1);
+    assert_eq!((run[fired - 1].0.sats_used, run[fired].0.sats_used), (0, 8));
+}
+
 #[test]
 fn loose_recovers_from_an_overconfident_start() {
     let mut c = scene::config(Mode::Loose);

@@ -67,3 +67,18 @@ fn standstill_is_found_from_the_imu_and_fused_at_the_zupt_rate() {
     let (err, fused) = velocity_error_at_rest(3.0, false);
     assert!(err > 0.25 && fused == 0, "without detection: {err} m/s, {fused} fused");
 }
+
+/// The constraint is fused at the ZUPT rate (10 Hz) while moving, two scalars each time
+/// (lateral and vertical body velocity): 10 s of driving are 100 updates, the first at the
+/// first step.
+#[test]
+fn the_constraint_is_fused_at_the_zupt_rate() {
+    let mut c = scene::config(Mode::Loose);
+    c.nhc_sd = Some(0.1);
+    let mut nav = Navigator::new(c).expect("valid configuration");
+    for _ in 0..1000 {
+        nav.step(&scene::imu(), &Aiding::default());
+    }
+    let s = nav.solution();
+    assert_eq!((s.meas_accepted, s.meas_rejected), (200, 0));
+}
