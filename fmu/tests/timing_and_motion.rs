@@ -156,3 +156,23 @@ fn tight_in_motion_alignment_needs_no_initial_position() {
     assert!(s.gnss.valid && s.gnss.sats == 8, "{:?}", s.gnss);
     assert!((s.lat - t.pos.lat).abs() * 6.378e6 < 1.0, "{}", s.lat - t.pos.lat);
 }
+
+/// A static alignment that keeps seeing motion restarts its window every time, but says so
+/// once per episode of motion, not at every restart.
+#[test]
+fn motion_during_a_static_alignment_is_reported_once() {
+    let mut c = config(Mode::Loose);
+    c.align = Alignment::Static;
+    let mut nav = Navigator::new(c).unwrap();
+    // Turning at 10 deg/s: every window sees the turn within a few steps.
+    let mut turning = imu();
+    turning.dtheta.z += 10f64.to_radians() * DT;
+    let reports = (0..500)
+        .filter(|_| {
+            let r = nav.step(&turning, &Aiding::default());
+            r.refused.iter().any(|m| m.contains("alignment restarted"))
+        })
+        .count();
+    assert_eq!(reports, 1);
+    assert_eq!(nav.solution().status, Status::Initializing);
+}
