@@ -28,22 +28,14 @@ from harness.gnss_raw.reference import Q_FIX, PosFile
 from harness.interface import interface
 from harness.replay import outside
 from harness.replay.config import load_config
+from harness.replay.raw import RAW_DEFAULTS
 from harness.replay.sources import load_sources
 from harness.replay.timeline import build_timeline
 
 #: Unix-style seconds of the GPS time origin (the replay's GPST scale).
 GPS_ORIGIN_UNIX = 315964800.0
-#: The pseudorange model for this receiver: white part, per-satellite correlated part (the
-#: residuals at the reference have 1-7 m offsets per satellite lasting the whole log) and its
-#: correlation time, Doppler noise, and a loose TCXO clock.
-RAW_GNSS_PARAMS = {
-    "gnss_pr_sd": 1.0,
-    "gnss_prr_sd": 0.1,
-    "gnss_pr_bias_sd": 4.0,
-    "gnss_pr_bias_tau": 600.0,
-    "clock_bias_noise": 0.5,
-    "clock_drift_noise": 0.5,
-}
+#: The pseudorange model for this receiver (shared with `replay --raw`).
+RAW_GNSS_PARAMS = RAW_DEFAULTS
 OUTPUTS = (
     "nav_lat", "nav_lon", "nav_alt", "nav_vn", "nav_ve", "nav_status", "sats_used", "gnss_valid",
     "nav_clock_drift", "gnss_vn", "gnss_ve",
