@@ -170,3 +170,21 @@ fn a_long_alignment_at_rest_is_not_motion_though_the_earth_turns_the_body() {
     let turned = window(lat, &e, Vector3::zeros(), Vector3::new(1.5e-4, 0.0, 0.0), 1200.0, &still);
     assert!(turned.is_err(), "a turn beyond the Earth's is motion");
 }
+
+/// The window keeps one sample of the doubly integrated specific force per SAMPLE_INTERVAL
+/// (plus the start), not one per IMU step: its memory is what `align_time` declares.
+#[test]
+fn the_window_stores_a_sample_per_interval() {
+    let a = window(
+        0.7,
+        &Euler { roll: 0.0, pitch: 0.0, yaw: 0.0 },
+        Vector3::zeros(),
+        Vector3::zeros(),
+        10.0,
+        &still,
+    )
+    .unwrap();
+    let expected = 10.0 / SAMPLE_INTERVAL + 2.0;
+    assert!((a.samples.len() as f64 - expected).abs() <= 1.0, "{} samples", a.samples.len());
+    assert!(a.samples.windows(2).all(|w| w[1].0 > w[0].0), "in time order");
+}
