@@ -12,3 +12,10 @@ pub mod gnss;
 pub mod ins;
 pub mod measure;
 pub mod navigator;
+
+// The API tests (fmu/tests/api) name the crate `gpsins`, as a user does.
+#[cfg(test)]
+extern crate self as gpsins;
+#[cfg(test)]
+#[path = "../tests/api/mod.rs"]
+mod api_tests;

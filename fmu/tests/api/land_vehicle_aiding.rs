@@ -1,8 +1,7 @@
 //! The land-vehicle aiding of the navigator through its public API: the non-holonomic
 //! constraint and standstill detection, on the crate's own exact scene.
 
-#[path = "../benches/scene/mod.rs"]
-mod scene;
+use super::scene;
 
 use gpsins::earth::{earth_rate_ned, gravity_ned};
 use gpsins::ins::ImuIncrement;

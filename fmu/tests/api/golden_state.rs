@@ -11,8 +11,7 @@
 
 #![allow(missing_docs)]
 
-#[path = "../benches/scene/mod.rs"]
-mod scene;
+use super::scene;
 
 use gpsins::fmi2::FORMAT_VERSION;
 use gpsins::navigator::{Aiding, Mode, Navigator, Solution};

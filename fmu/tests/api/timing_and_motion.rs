@@ -1,8 +1,7 @@
 //! GNSS timing (`imu_time_offset`, its sign) and the in-motion alignment on the bench scene: a
 //! level aircraft flying east at 50 m/s with exact IMU increments and exact raw epochs.
 
-#[path = "../benches/scene/mod.rs"]
-mod scene;
+use super::scene;
 
 use gpsins::attitude::Euler;
 use gpsins::navigator::{Aiding, Alignment, Mode, Navigator, Status};

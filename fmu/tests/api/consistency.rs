@@ -8,8 +8,7 @@
 
 #![allow(missing_docs)]
 
-#[path = "../benches/scene/mod.rs"]
-mod scene;
+use super::scene;
 
 use gpsins::earth::{Geodetic, Radii};
 use gpsins::ins::ImuIncrement;

@@ -6,8 +6,7 @@
 
 #![allow(missing_docs)]
 
-#[path = "../benches/scene/mod.rs"]
-mod scene;
+use super::scene;
 
 use gpsins::earth::{Geodetic, Radii};
 use gpsins::navigator::{Aiding, Mode, NavConfig, Navigator, PvtFix, Solution};

@@ -4,8 +4,7 @@
 
 #![allow(missing_docs)]
 
-#[path = "../benches/scene/mod.rs"]
-mod scene;
+use super::scene;
 
 use gpsins::navigator::{Aiding, Mode, Navigator, PvtFix};
 use scene::STEPS_PER_EPOCH;

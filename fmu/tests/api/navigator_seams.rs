@@ -4,8 +4,7 @@
 
 #![allow(missing_docs)]
 
-#[path = "../benches/scene/mod.rs"]
-mod scene;
+use super::scene;
 
 use gpsins::attitude::{dcm_from_euler, Euler};
 use gpsins::earth::{earth_rate_ned, gravity_ned, Geodetic, Radii};
