@@ -175,3 +175,44 @@ fn motion_during_a_static_alignment_is_reported_once() {
     assert_eq!(reports, 1);
     assert_eq!(nav.solution().status, Status::Initializing);
 }
+
+/// The in-motion hand-over from an external fix at the antenna, 3 m ahead of the IMU, 1 m to
+/// the right and 0.5 m above it: the navigator starts at the IMU (the lever arm taken off along
+/// the track's heading), with the fix's velocity and its sigmas.
+#[test]
+fn in_motion_alignment_takes_the_lever_arm_off_the_antenna_fix() {
+    use gpsins::navigator::PvtFix;
+    let mut c = config(Mode::Loose);
+    c.align = Alignment::InMotion;
+    c.lever_arm = nalgebra::Vector3::new(3.0, 1.0, -0.5);
+    c.init.pos.lat += 0.01;
+    let mut nav = Navigator::new(c).unwrap();
+    let gps_sd = [2.0, 4.0, 0.3];
+    let antenna = |t: f64| {
+        let s = truth(t);
+        // Heading east: body x is east, y south, z down.
+        let (n, e, d) = (-1.0, 3.0, -0.5);
+        let r = gpsins::earth::Radii::at(s.pos.lat);
+        let pos = gpsins::earth::Geodetic::new(
+            s.pos.lat + n / (r.meridian + s.pos.alt),
+            s.pos.lon + e / ((r.transverse + s.pos.alt) * s.pos.lat.cos()),
+            s.pos.alt - d,
+        );
+        PvtFix { pos, v_ned: s.v_ned, sd: gps_sd }
+    };
+    let k = 500;
+    for j in 0..k {
+        nav.step(&imu(), &Aiding::default());
+        assert_eq!(nav.solution().status, Status::Initializing, "step {j}");
+    }
+    let report = nav.step(&imu(), &Aiding { pvt: Some(antenna(k as f64 * DT)), ..Default::default() });
+    assert!(report.events.iter().any(|e| e.contains("aligned in motion")), "{:?}", report.events);
+    let (s, t) = (nav.solution(), truth((k + 1) as f64 * DT));
+    let r = 6.378e6;
+    let (dn, de) = ((s.lat - t.pos.lat) * r, (s.lon - t.pos.lon) * r * t.pos.lat.cos());
+    assert!(dn.abs() < 0.05 && de.abs() < 0.05 && (s.alt - t.pos.alt).abs() < 0.05, "{dn} {de}");
+    // Reset to the fix's velocity sigma, then that fix fused: half its variance.
+    let half = 0.3 / 2f64.sqrt();
+    assert!(s.vel_sd.iter().all(|v| (v - half).abs() < 1e-3 * half), "{:?}", s.vel_sd);
+    assert!(s.pos_sd.x > 1.9 && s.pos_sd.x < 2.3 && s.pos_sd.z > 3.0 && s.pos_sd.z < 4.0, "{:?}", s.pos_sd);
+}
