@@ -69,4 +69,11 @@ mod tests {
         let fwd = c * nalgebra::Vector3::x();
         assert!(fwd.z < 0.0, "positive pitch raises the nose (NED z is down)");
     }
+
+    #[test]
+    fn heading_exactly_south_is_plus_pi() {
+        // atan2(-0, -1) = -pi: the wrap keeps yaw in (-pi, pi].
+        let c = Matrix3::new(-1.0, 0.0, 0.0, -0.0, -1.0, 0.0, 0.0, 0.0, 1.0);
+        assert_eq!(euler_from_dcm(&c).yaw, std::f64::consts::PI);
+    }
 }
