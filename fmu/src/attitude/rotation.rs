@@ -62,6 +62,10 @@ mod tests {
         ] {
             let q = quat_from_rotvec(&phi);
             assert!((rotvec_from_quat(&q) - phi).norm() < 1e-12 * (1.0 + phi.norm()));
+            // The same rotation with the quaternion's sign flipped (w < 0): the same vector,
+            // angle still in [0, pi].
+            let minus = UnitQuaternion::new_unchecked(-q.into_inner());
+            assert!((rotvec_from_quat(&minus) - phi).norm() < 1e-12 * (1.0 + phi.norm()), "{phi}");
         }
         // A right-hand rotation of 90 deg about z takes x to y.
         let q = quat_from_rotvec(&Vector3::new(0.0, 0.0, std::f64::consts::FRAC_PI_2));
