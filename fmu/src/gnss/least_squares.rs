@@ -306,4 +306,70 @@ mod tests {
         assert!((fix.dop[1] - (4.0f64 / 3.0).sqrt()).abs() < 1e-6, "hdop {}", fix.dop[1]);
         assert!((fix.dop[2] - (4.0f64 / 3.0).sqrt()).abs() < 1e-6, "vdop {}", fix.dop[2]);
     }
+
+    /// The sky's elevations are 80, 30, 50, 20, 40, 15 and 65 deg: a 25 deg mask keeps five,
+    /// from a start near the receiver (masked from the first pass) and from the Earth's centre
+    /// (masked once a position is known), and the fix stays exact.
+    #[test]
+    fn the_elevation_mask_drops_the_low_satellites_from_any_start() {
+        let rx = Geodetic::new(32.9f64.to_radians(), 13.2f64.to_radians(), 1200.0);
+        let r = geodetic_to_ecef(&rx);
+        let epoch = epoch_for(r, Vector3::zeros(), [50.0, 0.0], &sky(&rx));
+        let keep = [true, true, true, false, true, false, true];
+        for start in [r + Vector3::new(300.0, -200.0, 100.0), Vector3::zeros()] {
+            let fix = solve(&epoch, start, 25f64.to_radians(), &MODEL).expect("fix");
+            assert_eq!(&fix.used[..7], &keep, "from {start}");
+            assert_eq!(fix.n_sats, 5);
+            assert!((fix.r_ecef - r).norm() < 1e-3 && (fix.clock[0] - 50.0).abs() < 1e-3);
+        }
+        // A mask above all but three: too few.
+        let high = solve(&epoch, r, 45f64.to_radians(), &MODEL);
+        assert_eq!(high, Err(FixError::TooFewSatellites(3)));
+    }
+
+    /// With elevation-dependent variances the covariances are those of weighted least squares,
+    /// computed here from the lines of sight: position and clock (G^T R^-1 G)^-1, velocity and
+    /// drift (G_v^T G_v)^-1 times the rate variance.
+    #[test]
+    fn covariances_are_the_weighted_least_squares_ones() {
+        let rx = Geodetic::new(0.8, 0.3, 200.0);
+        let r = geodetic_to_ecef(&rx);
+        let sats = sky(&rx);
+        let epoch = epoch_for(r, Vector3::zeros(), [0.0, 0.0], &sats);
+        let model = RangeErrorModel { white: 0.7, correlated: 2.0, rate: 0.2 };
+        let fix = solve(&epoch, r, 0.0, &model).unwrap();
+        let down = ned_to_ecef_matrix(rx.lat, rx.lon).column(2).into_owned();
+        let (mut n, mut nv) = (Matrix4::zeros(), Matrix4::zeros());
+        for ch in epoch.channels.iter().flatten() {
+            let los = line_of_sight(ch, &r, &Vector3::zeros());
+            let g = Vector4::new(-los.e.x, -los.e.y, -los.e.z, 1.0);
+            n += g * g.transpose() / model.total_var(elevation(&los.e, &down));
+            let gv = Vector4::new(-los.e.x / los.k, -los.e.y / los.k, -los.e.z / los.k, 1.0);
+            nv += gv * gv.transpose();
+        }
+        let (cov, cov_v) = (n.try_inverse().unwrap(), nv.try_inverse().unwrap() * 0.04);
+        let c_en = ned_to_ecef_matrix(rx.lat, rx.lon).transpose();
+        let pos = c_en * cov.fixed_view::<3, 3>(0, 0) * c_en.transpose();
+        let vel = c_en * cov_v.fixed_view::<3, 3>(0, 0) * c_en.transpose();
+        assert!((fix.pos_cov_ned + fix.bias_cov_ned - pos).norm() < 1e-9 * pos.norm());
+        assert!((fix.clock_var[0] - cov[(3, 3)]).abs() < 1e-9 * cov[(3, 3)]);
+        assert!((fix.vel_cov_ned - vel).norm() < 1e-9 * vel.norm());
+        assert!((fix.clock_var[1] - cov_v[(3, 3)]).abs() < 1e-9 * cov_v[(3, 3)]);
+    }
+
+    /// Four satellites in a narrow cone: a finite but useless geometry (PDOP far above 50) is
+    /// refused, not reported as a fix.
+    #[test]
+    fn a_finite_but_poor_geometry_is_refused() {
+        let rx = Geodetic::new(0.5, 0.1, 0.0);
+        let r = geodetic_to_ecef(&rx);
+        let c = ned_to_ecef_matrix(rx.lat, rx.lon);
+        let dirs = [(0.0, 0.0), (0.02, 0.0), (0.0, 0.02), (-0.02, -0.02)];
+        let sats: Vec<_> = dirs
+            .iter()
+            .map(|(n, e)| (r + c * Vector3::new(*n, *e, -1.0).normalize() * 2.0e7, Vector3::zeros()))
+            .collect();
+        let epoch = epoch_for(r, Vector3::zeros(), [0.0, 0.0], &sats);
+        assert_eq!(solve(&epoch, r, 0.0, &MODEL), Err(FixError::BadGeometry));
+    }
 }

@@ -101,4 +101,25 @@ mod tests {
         assert_eq!(why.len(), 3);
         assert!(why[1].contains("radius") && why[2].contains("already"));
     }
+
+    #[test]
+    fn each_impossible_field_is_refused_alone() {
+        let bad = [
+            SatObs { prr: f64::NAN, ..sat(3) },
+            SatObs { pos: Vector3::new(f64::INFINITY, 0.0, 0.0), ..sat(3) },
+            SatObs { vel: Vector3::new(0.0, f64::NAN, 0.0), ..sat(3) },
+            SatObs { vel: Vector3::new(2.0 * MAX_SAT_SPEED, 0.0, 0.0), ..sat(3) },
+            SatObs { prr: 2.0 * MAX_PRR, ..sat(3) },
+            SatObs { prr: -2.0 * MAX_PRR, ..sat(3) },
+        ];
+        for s in bad {
+            let mut e = RawEpoch::default();
+            e.channels[0] = Some(s);
+            let (clean, why) = check_epoch(&e);
+            assert_eq!((clean.count(), why.len()), (0, 1), "{s:?}");
+        }
+        let mut e = RawEpoch::default();
+        e.channels[0] = Some(sat(3));
+        assert_eq!(check_epoch(&e).0.count(), 1, "the good one passes");
+    }
 }
