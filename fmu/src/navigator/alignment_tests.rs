@@ -157,17 +157,17 @@ fn the_reported_heading_sigma_follows_the_gyro_bias_theory() {
 
 #[test]
 fn a_long_alignment_at_rest_is_not_motion_though_the_earth_turns_the_body() {
-    // 20 minutes at rest: the Earth turns the body 0.088 rad in inertial space and gravity with
-    // it by 0.86 m/s^2 in the frozen frame, both past their at-rest limits (0.1 rad, 0.2 m/s^2)
-    // without the allowances that grow with the Earth rate; with them no motion is reported.
-    // A turn the Earth does not explain is still motion.
+    // 30 minutes at rest: the Earth turns the body 0.13 rad in inertial space and gravity with
+    // it by about 1.3 m/s^2 in the frozen frame, both past their at-rest limits (0.1 rad,
+    // 0.2 m/s^2) without the allowances that grow with the Earth rate; with them no motion is
+    // reported. A turn the Earth does not explain is still motion.
     let lat = 45f64.to_radians();
     let e = Euler { roll: 0.01, pitch: 0.02, yaw: 0.3 };
-    let at_rest = window(lat, &e, Vector3::zeros(), Vector3::zeros(), 1200.0, &still);
+    let at_rest = window(lat, &e, Vector3::zeros(), Vector3::zeros(), 1800.0, &still);
     assert!(at_rest.is_ok(), "{:?}", at_rest.err().map(|m| m.0));
-    // The gyros add 1.5e-4 rad/s about the body's x axis (near north here): 0.18 rad more in
-    // 20 minutes, with nothing in the accelerometers to match.
-    let turned = window(lat, &e, Vector3::zeros(), Vector3::new(1.5e-4, 0.0, 0.0), 1200.0, &still);
+    // The gyros add 1.5e-4 rad/s about the body's x axis (near north here): 0.27 rad more in
+    // 30 minutes, with nothing in the accelerometers to match.
+    let turned = window(lat, &e, Vector3::zeros(), Vector3::new(1.5e-4, 0.0, 0.0), 1800.0, &still);
     assert!(turned.is_err(), "a turn beyond the Earth's is motion");
 }
 
@@ -187,4 +187,43 @@ fn the_window_stores_a_sample_per_interval() {
     let expected = 10.0 / SAMPLE_INTERVAL + 2.0;
     assert!((a.samples.len() as f64 - expected).abs() <= 1.0, "{} samples", a.samples.len());
     assert!(a.samples.windows(2).all(|w| w[1].0 > w[0].0), "in time order");
+}
+
+/// The theoretical sigmas, term by term: tilt from the accelerometer bias over g; heading from
+/// the east gyro bias over the horizontal Earth rate, the north accelerometer bias times
+/// tan(lat) / g, and an angle random walk that falls as 1/sqrt(time); the fit's own scatter adds
+/// in quadrature.
+#[test]
+fn alignment_sigmas_term_by_term() {
+    let (lat, zero) = (60f64.to_radians(), Matrix3::zeros());
+    let wh = OMEGA_IE * lat.cos();
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-12 * b.abs().max(1e-30);
+    let (tilt, yaw) = alignment_sd(lat, 100.0, (1e-3, 0.0), (0.0, 0.0), &zero);
+    assert!(close(tilt, 1e-3 / 9.8) && close(yaw, 1e-3 * lat.tan() / 9.8), "{tilt} {yaw}");
+    let (tilt, yaw) = alignment_sd(lat, 100.0, (0.0, 0.0), (1e-7, 0.0), &zero);
+    assert!(tilt == 0.0 && close(yaw, 1e-7 / wh), "{tilt} {yaw}");
+    // Noise alone: four times the window, half the sigma (tilt and heading).
+    let short = alignment_sd(lat, 100.0, (0.0, 1e-3), (0.0, 1e-6), &zero);
+    let long = alignment_sd(lat, 400.0, (0.0, 1e-3), (0.0, 1e-6), &zero);
+    assert!(close(long.0, 0.5 * short.0) && close(long.1, 0.5 * short.1), "{short:?} {long:?}");
+    assert!(close(short.0, 1e-3 / (9.8 * 10.0)) && close(short.1, ARW_FIT * 1e-6 / (wh * 10.0)));
+    // The fit's scatter: the larger tilt variance, and the heading variance.
+    let fit = Matrix3::from_diagonal(&Vector3::new(4e-6, 9e-6, 1e-4));
+    let (tilt, yaw) = alignment_sd(lat, 100.0, (1e-3, 0.0), (1e-7, 0.0), &fit);
+    let (t0, y0) = alignment_sd(lat, 100.0, (1e-3, 0.0), (1e-7, 0.0), &zero);
+    assert!(close(tilt * tilt, t0 * t0 + 9e-6) && close(yaw * yaw, y0 * y0 + 1e-4), "{tilt} {yaw}");
+}
+
+/// A MEMS gyro bias (1e-4 rad/s) over a minute at rest tilts the frozen frame and leaves metres
+/// of unexplained position in the fit: within the allowance the bias sigma sizes, so it is not
+/// taken for motion; the same window with a 1e-9 rad/s sigma is.
+#[test]
+fn a_gyro_bias_within_its_sigma_is_not_motion() {
+    let lat = 0.7;
+    let e = Euler { roll: 0.02, pitch: -0.01, yaw: 1.0 };
+    let bg = Vector3::new(1e-4, -1e-4, 5e-5);
+    let a = window(lat, &e, Vector3::zeros(), bg, 60.0, &still).expect("window");
+    let g = Vector3::new(0.0, 0.0, normal_gravity(lat, 0.0));
+    assert!(a.solve(&g, &earth_rate_ned(lat), 1.5e-4).is_ok());
+    assert!(a.solve(&g, &earth_rate_ned(lat), 1e-9).is_err());
 }

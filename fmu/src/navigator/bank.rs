@@ -209,6 +209,29 @@ pub(super) mod tests {
         }
     }
 
+    /// Closed-loop feedback takes the estimate out of the filter: what `take_ins_error`
+    /// returns is the error the filter held, and after it the filter holds none.
+    #[test]
+    fn taking_the_ins_error_empties_the_filter() {
+        for mode in [Mode::Loose, Mode::Tight] {
+            let mut b = Bank::new(&config(mode));
+            assert_eq!(b.take_ins_error(), None, "{mode:?}: nothing to take at the start");
+            let set = |f: &mut [f64]| {
+                f[POS] = 3.0;
+                f[VEL + 1] = -0.2;
+                f[BA + 2] = 1e-3;
+            };
+            match &mut b {
+                Bank::Loose(f) => set(f.ekf.x.as_mut_slice()),
+                Bank::Tight(f) => set(f.ekf.x.as_mut_slice()),
+            }
+            let (nav, ba, _) = b.take_ins_error().expect("an estimate");
+            assert_eq!((nav[POS], nav[VEL + 1], ba[2]), (3.0, -0.2, 1e-3), "{mode:?}");
+            assert_eq!(b.take_ins_error(), None, "{mode:?}: taken");
+            assert!(b.ins_error().0.iter().all(|v| *v == 0.0));
+        }
+    }
+
     #[test]
     fn clock_bias_integrates_the_clock_drift() {
         // The tight filter's clock bias must follow its drift: 1 s at 3 m/s moves it by 3 m,

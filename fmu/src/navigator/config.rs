@@ -175,3 +175,24 @@ impl fmt::Display for ConfigError {
 }
 
 impl std::error::Error for ConfigError {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn codes_name_the_modes_and_alignments_of_the_interface() {
+        let modes = [Mode::FreeInertial, Mode::Uncoupled, Mode::Loose, Mode::Tight];
+        for (code, m) in modes.iter().enumerate() {
+            assert_eq!(Mode::from_code(code as i32), Some(*m));
+        }
+        let aligns = [Alignment::None, Alignment::Static, Alignment::InMotion];
+        for (code, a) in aligns.iter().enumerate() {
+            assert_eq!(Alignment::from_code(code as i32), Some(*a));
+        }
+        for bad in [-1, 4, 99] {
+            assert_eq!(Mode::from_code(bad), None);
+        }
+        assert_eq!(Alignment::from_code(3), None);
+    }
+}

@@ -132,3 +132,28 @@ fn loose_recovers_from_a_partial_lock_out() {
     let dv = last.v_ned - scene::truth(time_of(29)).v_ned;
     assert!(dv.norm() < 0.3, "velocity error after 30 s {dv:?}");
 }
+
+/// The gate is the one tunable parameter: a fix 40 m off is refused with the gate at 5 sigma,
+/// and fused once the host sets it to 0 (off).
+#[test]
+fn the_gate_sigma_can_be_changed_while_running() {
+    let mut nav = gpsins::navigator::Navigator::new(scene::config(Mode::Loose)).unwrap();
+    let off = |k: usize| {
+        let Aiding { pvt, .. } = pvt(k);
+        let mut f = pvt.unwrap();
+        f.pos.lat += 40.0 / 6.4e6;
+        Aiding { pvt: Some(f), ..Default::default() }
+    };
+    let step_epoch = |nav: &mut gpsins::navigator::Navigator, k: usize| {
+        nav.step(&scene::imu(), &off(k));
+        for _ in 1..STEPS_PER_EPOCH {
+            nav.step(&scene::imu(), &Aiding::default());
+        }
+        nav.solution()
+    };
+    let s = step_epoch(&mut nav, 0);
+    assert_eq!(s.meas_rejected, 1, "the north position refused at 5 sigma");
+    nav.set_gate_sigma(0.0);
+    let t = step_epoch(&mut nav, 1);
+    assert_eq!((t.meas_accepted - s.meas_accepted, t.meas_rejected), (6, 1), "all six fused, gate off");
+}

@@ -81,3 +81,42 @@ fn the_constraint_is_fused_at_the_zupt_rate() {
     let s = nav.solution();
     assert_eq!((s.meas_accepted, s.meas_rejected), (200, 0));
 }
+
+/// A static alignment at rest hands over when its window is full (30 s: step 3000), with the
+/// attitude within its reported sigma.
+#[test]
+fn a_static_alignment_hands_over_when_its_window_is_full() {
+    let mut c = scene::config(Mode::Loose);
+    c.align = gpsins::navigator::Alignment::Static;
+    c.align_time = 30.0;
+    c.init.euler = gpsins::attitude::Euler { roll: 0.2, pitch: -0.1, yaw: 2.0 };
+    let mut nav = Navigator::new(c).expect("valid configuration");
+    let mut aligned = None;
+    for k in 0..3500 {
+        let r = nav.step(&at_rest(), &Aiding::default());
+        if r.events.iter().any(|e| e.starts_with("aligned")) {
+            aligned = Some(k);
+        }
+    }
+    assert_eq!(aligned, Some(2999), "at 30 s");
+    let (s, t) = (nav.solution(), scene::truth(0.0).euler());
+    assert!((s.rpy.x - t.roll).abs() < 3.0 * s.att_sd.x, "{} vs {}", s.rpy.x, t.roll);
+    let yaw_err = (s.rpy.z - t.yaw + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
+        - std::f64::consts::PI;
+    assert!(yaw_err.abs() < 3.0 * s.att_sd.z, "{yaw_err} vs {}", s.att_sd.z);
+}
+
+/// A covariance that overflows (an absurd accelerometer noise) is reported as a diverged
+/// filter, every step, in the fault status.
+#[test]
+fn an_overflowing_covariance_is_a_fault() {
+    let mut c = scene::config(Mode::Loose);
+    c.sensors.accel_noise = 1e160;
+    let mut nav = Navigator::new(c).expect("valid configuration");
+    let mut last = Default::default();
+    for _ in 0..200 {
+        last = nav.step(&scene::imu(), &Aiding::default());
+    }
+    assert!(last.refused.iter().any(|r| r.contains("diverged")), "{:?}", last.refused);
+    assert_eq!(nav.solution().status, gpsins::navigator::Status::Fault);
+}
