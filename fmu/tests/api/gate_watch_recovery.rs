@@ -157,3 +157,48 @@ fn the_gate_sigma_can_be_changed_while_running() {
     let t = step_epoch(&mut nav, 1);
     assert_eq!((t.meas_accepted - s.meas_accepted, t.meas_rejected), (6, 1), "all six fused, gate off");
 }
+
+/// A fix whose every scalar is refused (here: invalid) does not make the solution aided: 2 s
+/// after the last accepted scalar the status is coasting.
+#[test]
+fn refused_fixes_do_not_keep_the_solution_aided() {
+    use gpsins::navigator::Status;
+    let run = fly(scene::config(Mode::Loose), 4, |k| {
+        let mut a = pvt(k);
+        if k > 0 {
+            a.pvt.as_mut().unwrap().pos.alt = f64::NAN;
+        }
+        a
+    });
+    assert_eq!(run[0].0.status, Status::Aided);
+    assert_eq!(run[3].0.meas_rejected, 18, "three fixes of six scalars refused");
+    assert_eq!(run[3].0.status, Status::Coasting, "3 s after the last accepted scalar");
+}
+
+/// Closed-loop sensor-bias feedback, one bias at a time (level flight cannot tell an
+/// accelerometer bias from a tilt made by a gyro bias): 0.02 m/s^2 on the body x accelerometer,
+/// or 5e-5 rad/s on the body x gyro; 3 min of exact fixes: the estimate converges on it with
+/// the right sign.
+#[test]
+fn the_sensor_bias_estimates_converge_with_their_sign() {
+    let run = |dvel: f64, dtheta: f64| {
+        let mut c = scene::config(Mode::Loose);
+        c.sensors.accel_bias_sd = 0.05;
+        c.sensors.gyro_bias_sd = 1e-4;
+        let mut nav = Navigator::new(c).expect("valid configuration");
+        let mut imu = scene::imu();
+        imu.dvel.x += dvel * DT;
+        imu.dtheta.x += dtheta * DT;
+        for k in 0..180 {
+            nav.step(&imu, &pvt(k));
+            for _ in 1..STEPS_PER_EPOCH {
+                nav.step(&imu, &Aiding::default());
+            }
+        }
+        (nav.solution().accel_bias.x, nav.solution().gyro_bias.x)
+    };
+    let (ba, _) = run(0.02, 0.0);
+    assert!((ba - 0.02).abs() < 4e-3, "accelerometer: estimated {ba}");
+    let (_, bg) = run(0.0, 5e-5);
+    assert!((bg - 5e-5).abs() < 1.5e-5, "gyro: estimated {bg}");
+}

@@ -100,6 +100,10 @@ fn a_static_alignment_hands_over_when_its_window_is_full() {
     }
     assert_eq!(aligned, Some(2999), "at 30 s");
     let (s, t) = (nav.solution(), scene::truth(0.0).euler());
+    // Not mechanized while aligning (the attitude was unknown): still where it started.
+    let p = scene::truth(0.0).pos;
+    assert!((s.lat - p.lat).abs() * 6.4e6 < 0.05 && (s.alt - p.alt).abs() < 0.05, "{} {}", s.lat, s.alt);
+    assert!(s.v_ned.norm() < 0.01, "{:?}", s.v_ned);
     assert!((s.rpy.x - t.roll).abs() < 3.0 * s.att_sd.x, "{} vs {}", s.rpy.x, t.roll);
     let yaw_err = (s.rpy.z - t.yaw + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
         - std::f64::consts::PI;
@@ -119,4 +123,19 @@ fn an_overflowing_covariance_is_a_fault() {
     }
     assert!(last.refused.iter().any(|r| r.contains("diverged")), "{:?}", last.refused);
     assert_eq!(nav.solution().status, gpsins::navigator::Status::Fault);
+}
+
+/// A ZUPT asserted while the vehicle flies east at 50 m/s: the gate refuses the east velocity
+/// (the other five scalars agree), and it is counted as refused.
+#[test]
+fn a_zupt_while_moving_is_refused_and_counted() {
+    let mut nav = Navigator::new(scene::config(Mode::Loose)).expect("valid configuration");
+    let zupt = Aiding { zupt: true, ..Aiding::default() };
+    for _ in 0..20 {
+        nav.step(&scene::imu(), &zupt);
+    }
+    let s = nav.solution();
+    // The east velocity (50 m/s) is refused; north, down and the three rates are fused.
+    assert!(s.meas_rejected >= 1, "{} refused", s.meas_rejected);
+    assert_eq!(s.meas_accepted, 5 * s.meas_rejected, "{} accepted", s.meas_accepted);
 }
