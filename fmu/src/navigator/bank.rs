@@ -232,6 +232,35 @@ pub(super) mod tests {
         }
     }
 
+    /// Healthy: finite, and no position variance absurd (1-sigma over 1e7 m) on any axis.
+    #[test]
+    fn health_is_finiteness_and_a_plausible_position_variance_on_every_axis() {
+        for mode in [Mode::Loose, Mode::Tight] {
+            let mut b = Bank::new(&config(mode));
+            assert!(b.healthy(), "{mode:?} at the start");
+            for axis in 0..3 {
+                fn poke<const N: usize>(f: &mut Filter<N>, i: usize, v: f64) {
+                    f.ekf.p[(i, i)] = v;
+                }
+                match &mut b {
+                    Bank::Loose(f) => poke(f, POS + axis, 1e15),
+                    Bank::Tight(f) => poke(f, POS + axis, 1e15),
+                }
+                assert!(!b.healthy(), "{mode:?}: axis {axis} absurd");
+                match &mut b {
+                    Bank::Loose(f) => poke(f, POS + axis, 1.0),
+                    Bank::Tight(f) => poke(f, POS + axis, 1.0),
+                }
+                assert!(b.healthy(), "{mode:?}: axis {axis} back");
+            }
+            match &mut b {
+                Bank::Loose(f) => f.ekf.x[VEL] = f64::NAN,
+                Bank::Tight(f) => f.ekf.x[VEL] = f64::NAN,
+            }
+            assert!(!b.healthy(), "{mode:?}: a NaN state");
+        }
+    }
+
     #[test]
     fn clock_bias_integrates_the_clock_drift() {
         // The tight filter's clock bias must follow its drift: 1 s at 3 m/s moves it by 3 m,
