@@ -7,10 +7,18 @@ nanoseconds (a float of seconds since 1980 would round to 0.2 us).
 
 from __future__ import annotations
 
+from harness.logs.rtklib_pos import GPS_EPOCH
+
 #: Seconds in a GPS week.
 WEEK_S = 604800.0
 #: Half a week: a time difference larger than this crossed a week boundary.
 HALF_WEEK_S = 302400.0
+
+
+def unix_gpst(week, tow):
+    """GPST as Unix-style seconds (the replay's and the logs' time scale) of GPS `week` and
+    seconds of week `tow` (scalars or arrays)."""
+    return week * WEEK_S + tow + GPS_EPOCH
 
 
 def full_week(week_mod_1024: int, reference_week: int) -> int:

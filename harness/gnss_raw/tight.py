@@ -22,10 +22,11 @@ from harness.geodesy import ecef_to_geodetic
 from harness.gnss.least_squares import solve_fix
 from harness.gnss_raw.compare import ErrorSummary, ned_errors
 from harness.gnss_raw.fmu_feed import channel_values
-from harness.gnss_raw.gps_time import WEEK_S
+from harness.gnss_raw.gps_time import unix_gpst
 from harness.gnss_raw.pipeline import FrontEnd
 from harness.gnss_raw.reference import Q_FIX, PosFile
 from harness.interface import interface
+from harness.logs.rtklib_pos import GPS_EPOCH
 from harness.replay import outside
 from harness.replay.config import load_config
 from harness.replay.raw import RAW_DEFAULTS
@@ -33,7 +34,7 @@ from harness.replay.sources import load_sources
 from harness.replay.timeline import build_timeline
 
 #: Unix-style seconds of the GPS time origin (the replay's GPST scale).
-GPS_ORIGIN_UNIX = 315964800.0
+GPS_ORIGIN_UNIX = GPS_EPOCH
 #: The pseudorange model for this receiver (shared with `replay --raw`).
 RAW_GNSS_PARAMS = RAW_DEFAULTS
 OUTPUTS = (
@@ -52,7 +53,7 @@ class CoupledRun:
 
     def errors_at(self, ref: PosFile, tow_from: float = -np.inf, tow_to: float = np.inf):
         """(n, 3) NED errors against the fixed reference epochs in [tow_from, tow_to]."""
-        ref_t = ref.week * WEEK_S + ref.tow + GPS_ORIGIN_UNIX
+        ref_t = unix_gpst(ref.week, ref.tow)
         keep = (ref.quality == Q_FIX) & (ref.tow >= tow_from) & (ref.tow <= tow_to)
         keep &= (ref_t >= self.t_gpst[0]) & (ref_t <= self.t_gpst[-1])
         at = ref_t[keep]
@@ -66,7 +67,7 @@ class CoupledRun:
     def velocity_rmse(self, ref: PosFile, prefix: str = "nav") -> float:
         """Horizontal velocity RMSE (m/s) of `prefix`_vn/ve ("nav", or "gnss" for the FMU's
         GNSS-only Doppler velocity) against the fixed reference epochs' velocities."""
-        ref_t = ref.week * WEEK_S + ref.tow + GPS_ORIGIN_UNIX
+        ref_t = unix_gpst(ref.week, ref.tow)
         keep = (ref.quality == Q_FIX) & (ref_t >= self.t_gpst[0]) & (ref_t <= self.t_gpst[-1])
         at = ref_t[keep]
         dn = np.interp(at, self.t_gpst, self.outputs[prefix + "_vn"]) - ref.v_neu[keep, 0]
@@ -85,7 +86,7 @@ def _gnss_track(fe: FrontEnd) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
             [x.pos for x in s], [x.vel for x in s], [x.pr for x in s], [x.prr for x in s]
         )
         if fix.valid:
-            t.append(e.week * WEEK_S + e.tow + GPS_ORIGIN_UNIX)
+            t.append(unix_gpst(e.week, e.tow))
             r.append(fix.position)
             v.append(fix.v_ned)
     return np.array(t), np.array(r), np.array(v)
@@ -117,7 +118,7 @@ def coupled_run(fmu: str | Path, fe: FrontEnd, dataset: str | Path, mode: int) -
         elevation_mask=fe.mask_deg,
         **RAW_GNSS_PARAMS,
     )
-    epoch_t = np.array([e.week * WEEK_S + e.tow + GPS_ORIGIN_UNIX for e in fe.epochs])
+    epoch_t = np.array([unix_gpst(e.week, e.tow) for e in fe.epochs])
     inside = (epoch_t > t[0]) & (epoch_t < t[-1])
     values = {k: v[inside] for k, v in channel_values(fe.plan).items() if k != "gnss_epoch"}
     imu_names = interface(fmu).names("imu_rates")

@@ -18,12 +18,10 @@ import numpy as np
 from harness.geodesy import ecef_to_geodetic
 from harness.gnss.least_squares import solve_fix
 from harness.gnss_raw.fmu_feed import channel_values
-from harness.gnss_raw.gps_time import WEEK_S
+from harness.gnss_raw.gps_time import unix_gpst
 from harness.gnss_raw.pipeline import DEFAULT_MASK_DEG, FrontEnd, front_end
 from harness.logs import PosLog
 
-#: Unix-style seconds of the GPS time origin (the replay's GPST scale).
-GPS_ORIGIN_UNIX = 315964800.0
 #: The receiver model the tight coupling starts from when the data set's parameters do not say
 #: (they are written for loose coupling): white pseudorange noise, a per-satellite correlated
 #: part (multipath, residual atmosphere: metres lasting minutes on a u-blox patch antenna),
@@ -88,7 +86,7 @@ def read_raw(path: str | Path, mask_deg: float = DEFAULT_MASK_DEG, causal: bool 
     if not used:
         raise ValueError(f"{path}: no epoch has a satellite above the {mask_deg} deg mask")
     epochs = [fe.epochs[i] for i in used]
-    time = np.array([e.week * WEEK_S + e.tow + GPS_ORIGIN_UNIX for e in epochs])
+    time = np.array([unix_gpst(e.week, e.tow) for e in epochs])
     values = {k: v[used] for k, v in channel_values(fe.plan).items() if k != "gnss_epoch"}
     return RawFeed(fe, time, values, _single_point_track(Path(path), fe))
 
@@ -106,7 +104,7 @@ def _single_point_track(path: Path, fe: FrontEnd) -> PosLog:
         if fix.valid:
             lat, lon, h = ecef_to_geodetic(fix.position)
             vn, ve, vd = fix.v_ned
-            rows.append((e.week * WEEK_S + e.tow + GPS_ORIGIN_UNIX, lat, lon, h, vn, ve, -vd))
+            rows.append((unix_gpst(e.week, e.tow), lat, lon, h, vn, ve, -vd))
     if not rows:
         raise ValueError(f"{path}: no epoch with four usable satellites")
     a = np.array(rows)
