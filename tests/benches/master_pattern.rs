@@ -1,6 +1,6 @@
 //! Speed as a co-simulation master sees it: a 10-minute flight (100 Hz IMU, 1 Hz GNSS) in which
 //! every step sets the 6 IMU increments, the GNSS inputs at each epoch, calls `fmi2DoStep` and
-//! reads the 35 Real outputs of the contract in one `fmi2GetReal`: what FMPy, fmusim, Simulink
+//! reads the 36 Real outputs (the contract's 35 and `nav_isb`) in one `fmi2GetReal`: what FMPy, fmusim, Simulink
 //! or a HIL loop do. The same flight is flown, in the same run and alternating with it, by the
 //! yardstick: a minimal C FMU of the same interface that only runs a strapdown
 //! (`yardstick/strapdown_fmu.c`, compiled here with the system C compiler). The machine's noise
@@ -209,7 +209,7 @@ fn main() {
     let gpsins = Fmu::load();
     let yardstick = Fmu::load_library(&build_yardstick(&gpsins), gpsins.xml().to_string());
     let out_vr: Vec<c_uint> = STATE.iter().chain(&FIX).map(|n| gpsins.vr(n)).collect();
-    assert_eq!(out_vr.len(), 35, "the contract's Real outputs");
+    assert_eq!(out_vr.len(), 36, "the contract's 35 Real outputs and nav_isb");
     println!(
         "master's pattern: {FLIGHT_S} s flight, {} Hz IMU, 1 Hz GNSS; set IMU (+ GNSS at epochs), \
          fmi2DoStep, fmi2GetReal of {} outputs, every step; median of {runs} runs",
