@@ -53,7 +53,9 @@ def fmu_gnss_fixes(fmu: str | Path, fe: FrontEnd, step: float = STEP_S) -> FmuFi
     lat, lon, alt = (float(v) for v in ecef_to_geodetic(fe.first_position))
     imu = stationary_imu(lat, lon, alt, np.zeros(3), n, step)
     inputs = merge(
-        step, imu_only(imu.dtheta, imu.dvel, step), gnss_inputs(fe.plan, tow, t0, step, n)
+        step,
+        imu_only(imu.dtheta, imu.dvel, step, fmu=fmu),
+        gnss_inputs(fe.plan, tow, t0, step, n),
     )
     params = {
         "mode": 0,
