@@ -9,15 +9,20 @@ malformed epoch line, a satellite field or number that does not parse, a line cu
 field, fewer satellite records than announced, the file ending inside the epoch) drops that
 epoch whole with one `RinexProblem`, and reading resumes at the next epoch line (`>`).
 
-Observables read: per satellite the code (pseudorange, C), Doppler (D) and carrier-to-noise
-(S) of GPS L1 C/A (C1C D1C S1C) and Galileo E1 (E1-C C1C, E1-B C1B, E1 B+C C1X); each signal
-becomes one `RawMeasurement` with the u-blox sigId the front end uses for it, so the rest of
-the chain is the UBX one. GPS C1X is not C/A but the new L1C signal: like every other code it
-becomes a measurement of an unused signal (dropped and counted as such by the front end), as
-do the other systems' satellites (dropped as "system not used"). The observables not read
-(carrier phase L, other bands' D and S) are counted by type in `ignored`. A blank or zero
-pseudorange marks the measurement invalid (convbin leaves it blank when u-blox's prValid is
-clear).
+Observables read: per satellite the code (pseudorange, C), carrier phase (L, with its loss of
+lock indicator), Doppler (D) and carrier-to-noise (S) of GPS L1 C/A (C1C L1C D1C S1C) and
+Galileo E1 (E1-C C1C, E1-B C1B, E1 B+C C1X), and of the second frequencies the dual-frequency
+ionosphere takes (`dual_frequency`): GPS L2C (C2L, C2S, C2X), Galileo E5a (C5I, C5Q, C5X) and
+E5b (C7I, C7Q, C7X); each signal becomes one `RawMeasurement` with the u-blox sigId the front
+end uses for it, so the rest of the chain is the UBX one. The loss of lock indicator gives
+`slip` (bit 0: lock lost since the previous epoch) and `half_cycle` (bit 1 clear: no half-cycle
+ambiguity); a RINEX file has no lock time. GPS C1X is not C/A but the new L1C signal: like
+every other code it becomes a measurement of an unused signal (dropped and counted as such by
+the front end), as do the other systems' satellites (dropped as "system not used"). The
+observables not read (the other signals' L, D and S) are counted by type in `ignored`. A blank
+or zero pseudorange marks the measurement invalid (convbin leaves it blank when u-blox's
+prValid is clear). convbin 2.4.3 writes GPS L2C (C2L L2L) from the walk's log but not its
+Galileo E5a: from that RINEX pair Galileo keeps Klobuchar under `--iono auto`.
 
 Doppler: RINEX's sign is u-blox's (positive for an approaching satellite, RINEX 3.04 section
 5.7), so D1C is used as RXM-RAWX's doMes is.
@@ -60,7 +65,22 @@ SYSTEM_NAMES = {
     "I": "IRNSS",
 }
 #: (system, RINEX band and attribute) -> u-blox sigId of the signals the front end uses.
-SIGNAL_IDS = {("GPS", "1C"): L1CA, ("Galileo", "1C"): 0, ("Galileo", "1B"): 1, ("Galileo", "1X"): 0}
+SIGNAL_IDS = {
+    ("GPS", "1C"): L1CA,
+    ("Galileo", "1C"): 0,
+    ("Galileo", "1B"): 1,
+    ("Galileo", "1X"): 0,
+    # Second frequencies (u-blox: GPS 3 L2 CL, 4 L2 CM; Galileo 3/4 E5a I/Q, 5/6 E5b I/Q).
+    ("GPS", "2L"): 3,
+    ("GPS", "2X"): 3,
+    ("GPS", "2S"): 4,
+    ("Galileo", "5I"): 3,
+    ("Galileo", "5Q"): 4,
+    ("Galileo", "5X"): 4,
+    ("Galileo", "7I"): 5,
+    ("Galileo", "7Q"): 6,
+    ("Galileo", "7X"): 6,
+}
 #: sigId given to every other signal: not one the front end uses.
 OTHER_SIGNAL = -1
 #: The time systems whose epochs are read as GPS time.
@@ -154,6 +174,7 @@ def _satellite(line: str, types: list[str], system: str, ignored: Counter) -> li
     name = SYSTEM_NAMES.get(system, system)
     sv = int(line[1:3])
     values: dict[str, float] = {}
+    lli: dict[str, int] = {}
     for k, kind in enumerate(types):
         start = 3 + OBS_WIDTH * k
         text = line[start : start + 14]
@@ -162,6 +183,8 @@ def _satellite(line: str, types: list[str], system: str, ignored: Counter) -> li
         value = number(text)
         if value is not None:
             values[kind] = value
+            flag = line[start + 14 : start + 15].strip()
+            lli[kind] = int(flag) if flag else 0
     out = []
     codes = [kind[1:] for kind in types if kind[0] == "C"]
     for code in codes:
@@ -170,11 +193,28 @@ def _satellite(line: str, types: list[str], system: str, ignored: Counter) -> li
         read = signal != OTHER_SIGNAL
         doppler = values.get("D" + code, 0.0) if read else 0.0
         cno = values.get("S" + code, 0.0) if read else 0.0
+        carrier = values.get("L" + code, 0.0) if read else 0.0
+        flags = lli.get("L" + code, 0)
         if pr is None and not any(k + code in values for k in "LDS"):
             continue  # the satellite has no observation of this signal at this epoch
-        out.append(RawMeasurement(name, sv, signal, pr or 0.0, doppler, cno, bool(pr), 0))
+        out.append(
+            RawMeasurement(
+                name,
+                sv,
+                signal,
+                pr or 0.0,
+                doppler,
+                cno,
+                bool(pr),
+                0,
+                carrier=carrier,
+                cp_valid=carrier != 0.0,
+                half_cycle=not flags & 2,
+                slip=bool(flags & 1),
+            )  # fmt: skip
+        )
     for kind in values:
-        used = kind[0] == "C" or (kind[0] in "DS" and (name, kind[1:]) in SIGNAL_IDS)
+        used = kind[0] == "C" or (kind[0] in "LDS" and (name, kind[1:]) in SIGNAL_IDS)
         if not used:
             ignored[f"{system} {kind}"] += 1
     return out

@@ -29,12 +29,20 @@ class RawMeasurement:
     Attributes:
         gnss: system name ("GPS", "Galileo", ...).
         sv: satellite number in its system (the PRN for GPS).
-        signal: u-blox sigId (GPS: 0 L1 C/A, 3 L2 CL, 4 L2 CM, 6 L5 I, 7 L5 Q).
+        signal: u-blox sigId (GPS: 0 L1 C/A, 3 L2 CL, 4 L2 CM, 6 L5 I, 7 L5 Q; Galileo: 0 E1 C,
+            1 E1 B, 3 E5a I, 4 E5a Q, 5 E5b I, 6 E5b Q, 8 E6 B).
         pr: pseudorange (m).
         doppler: Doppler (Hz), positive for an approaching satellite (u-blox's sign).
         cno: carrier-to-noise density (dB-Hz).
         pr_valid: the receiver marks the pseudorange valid.
-        locktime: carrier lock time (ms).
+        locktime: carrier lock time (ms; 0 where unknown: a RINEX file has none).
+        carrier: carrier phase (cycles; the sign of the pseudorange, RINEX's and cpMes's).
+        cp_valid: the receiver marks the carrier phase valid (trkStat bit 1).
+        half_cycle: its half-cycle ambiguity is resolved (trkStat bit 2; RINEX: LLI bit 1
+            clear).
+        sub_half: half a cycle was subtracted from it (trkStat bit 3; RINEX: never).
+        slip: the file flags a loss of lock since the previous epoch (RINEX LLI bit 0; a UBX
+            log says it by its lock time instead).
     """
 
     gnss: str
@@ -45,6 +53,11 @@ class RawMeasurement:
     cno: float
     pr_valid: bool
     locktime: int
+    carrier: float = 0.0
+    cp_valid: bool = False
+    half_cycle: bool = False
+    sub_half: bool = False
+    slip: bool = False
 
 
 @dataclass(frozen=True)
@@ -128,11 +141,17 @@ def _rawx(payload: bytes, offset: int) -> RawEpoch:
         raise ValueError(f"RXM-RAWX of {len(payload)} bytes for {n} measurements")
     meas = []
     for i in range(n):
-        pr, _cp, dop, gnss, sv, sig, _f, lock, cno, _prs, _cps, _ds, trk = _RAWX_MEAS.unpack_from(
+        pr, cp, dop, gnss, sv, sig, _f, lock, cno, _prs, _cps, _ds, trk = _RAWX_MEAS.unpack_from(
             payload, 16 + 32 * i
         )
         name = GNSS_NAMES.get(gnss, str(gnss))
-        meas.append(RawMeasurement(name, sv, sig, pr, float(dop), float(cno), bool(trk & 1), lock))
+        meas.append(
+            RawMeasurement(
+                name, sv, sig, pr, float(dop), float(cno), bool(trk & 1), lock,
+                carrier=cp, cp_valid=bool(trk & 2), half_cycle=bool(trk & 4),
+                sub_half=bool(trk & 8),
+            )
+        )  # fmt: skip
     return RawEpoch(week=week, tow=tow, measurements=tuple(meas), offset=offset)
 
 
