@@ -7,8 +7,11 @@ from collections import Counter
 #: The reasons, in the order the checks are made.
 REASONS = (
     "system not used",  # SBAS, BeiDou, ...: none of the systems used (GPS, Galileo by default)
-    "signal not used",  # GPS other than L1 C/A, Galileo other than E1 (or its second E1 signal)
+    # GPS other than L1 C/A, Galileo other than E1 (or its second E1 signal): no channel's
+    # measurement (a second frequency used for the ionosphere is counted here too)
+    "signal not used",
     "pseudorange invalid",  # the receiver's prValid flag is clear
+    "no second frequency",  # --iono dual: the satellite has no valid second code
     "no ephemeris",
     "ephemeris not yet received",  # real-time (causal) use only
     "unhealthy",

@@ -3,14 +3,19 @@
 For each GPS L1 C/A or Galileo E1 observation with a valid pseudorange and a valid ephemeris
 (others are dropped and counted):
     t_tx  = t_rx - pr / c - dt_L1                 (orbit.transmission_state)
-    pr_c  = pr + c dt_L1 - I_klobuchar - T_saastamoinen
+    pr_c  = pr + c dt_L1 - I - T_saastamoinen
     prr_c = -lambda_L1 D + c d(dt_sv)/dt          (doppler)
-with dt_L1 = af-polynomial + relativistic term - group delay (TGD; BGD(E1,E5b)). Galileo E1 is
-on the L1 frequency (1575.42 MHz): the same Klobuchar delay (the broadcast GPS coefficients, as
-a single-frequency user mixing the systems applies them, not Galileo's NeQuick), the same
-wavelength for the Doppler. u-blox reports E1 as sigId 0 (E1-C, the pilot) or 1 (E1-B, the
-data channel); the walk's log has E1-C only. One E1 signal per satellite is used, E1-C when a
-receiver reports both.
+with dt_L1 = af-polynomial + relativistic term - group delay (TGD; BGD(E1,E5b)). The L1
+ionospheric delay I is, by the model chosen (`dual_frequency.MODES`): measured from the
+satellite's second code (GPS L2C, Galileo E5b or E5a) and smoothed with the two carriers, less
+the satellite's group delay that the measurement holds (`dual_frequency`: the combination is
+then the ionosphere-free one with the broadcast clock, T_GD not counted twice), where the
+receiver gives that code valid (`auto`, the default; `dual`: only there, the others dropped);
+else Klobuchar's. Galileo E1 is on the L1 frequency (1575.42 MHz): the same Klobuchar delay
+(the broadcast GPS coefficients, as a single-frequency user mixing the systems applies them,
+not Galileo's NeQuick), the same wavelength for the Doppler. u-blox reports E1 as sigId 0
+(E1-C, the pilot) or 1 (E1-B, the data channel); the walk's log has E1-C only. One E1 signal
+per satellite is used, E1-C when a receiver reports both.
 
 The receiver clock bias and drift stay in (the FMU estimates them), and so does the receiver's
 Galileo-minus-GPS time offset. Elevation, azimuth and the model delays need a receiver
@@ -32,6 +37,17 @@ from harness.gnss.constants import C
 from harness.gnss.least_squares import LsqFix, solve_fix
 from harness.gnss_raw.doppler import pseudorange_rate
 from harness.gnss_raw.drops import DropCounter
+from harness.gnss_raw.dual_frequency import (
+    F_L1,
+    SECOND_BANDS,
+    Band,
+    CarrierPair,
+    Smoother,
+    carrier_delay,
+    code_delay,
+    gamma,
+    group_delay_term,
+)
 from harness.gnss_raw.ephemeris import L1CA, LETTERS, SYSTEMS, EphemerisStore
 from harness.gnss_raw.klobuchar import DEFAULT_COEFFICIENTS, klobuchar_delay
 from harness.gnss_raw.orbit import OMEGA_E, l1_clock, transmission_state
@@ -58,6 +74,9 @@ class SatMeasurement:
         elevation, azimuth: as seen from the epoch's receiver position (rad).
         iono, tropo, sat_clock: the corrections applied (m): pr_c = pr + sat_clock - iono - tropo.
         system: "GPS" or "Galileo".
+        iono_model: "klobuchar", or "dual" (measured from two frequencies; "dual code": from
+            the codes alone, the carriers unusable at this epoch or the smoothing off).
+        arc: epochs of the carrier arc the dual-frequency delay was levelled over (0: none).
     """
 
     prn: int
@@ -71,6 +90,8 @@ class SatMeasurement:
     tropo: float
     sat_clock: float
     system: str = "GPS"
+    iono_model: str = "klobuchar"
+    arc: int = 0
 
     @property
     def sat_id(self) -> str:
@@ -124,6 +145,49 @@ def _usable(
     return dict(sorted(out.items(), key=lambda kv: (SYSTEMS.index(kv[0][0]), kv[0][1])))
 
 
+def second_codes(epoch: RawEpoch) -> dict[tuple[str, int], tuple[Band, RawMeasurement]]:
+    """(system, PRN) -> the second frequency of the satellite with a valid code at this epoch:
+    its band and measurement, the preferred band and signal first (`SECOND_BANDS`). These
+    measurements stay counted as "signal not used" (none is a channel's measurement)."""
+    found: dict[tuple[str, int], tuple[int, int, Band, RawMeasurement]] = {}
+    for m in epoch.measurements:
+        for b, band in enumerate(SECOND_BANDS.get(m.gnss, ())):
+            if m.signal in band.signals and m.pr_valid:
+                rank = (b, band.signals.index(m.signal))
+                kept = found.get((m.gnss, m.sv))
+                if kept is None or rank < kept[:2]:
+                    found[(m.gnss, m.sv)] = (*rank, band, m)
+    return {k: (v[2], v[3]) for k, v in found.items()}
+
+
+def _carrier_usable(m: RawMeasurement) -> bool:
+    return m.cp_valid and m.half_cycle and m.carrier != 0.0
+
+
+def measured_delay(
+    m1: RawMeasurement,
+    band: Band,
+    m2: RawMeasurement,
+    tow: float,
+    key: tuple[str, int],
+    smoother: Smoother | None,
+) -> tuple[float, int]:
+    """The L1 delay from the two codes (m; with the satellite's group delay, not yet removed),
+    smoothed by `smoother` (None: the code delay alone), and the arc's epochs."""
+    g = gamma(F_L1, band.frequency)
+    code = code_delay(m1.pr, m2.pr, g)
+    if smoother is None:
+        return code, 0
+    carrier = None
+    if _carrier_usable(m1) and _carrier_usable(m2):
+        carrier = carrier_delay(m1.carrier, m2.carrier, F_L1, band.frequency)
+    pair = CarrierPair(
+        tow, code, carrier, (m1.locktime, m2.locktime), (m1.sub_half, m2.sub_half),
+        m1.slip or m2.slip,
+    )  # fmt: skip
+    return smoother.update(key, pair)
+
+
 def correct_epoch(
     epoch: RawEpoch,
     store: EphemerisStore,
@@ -131,13 +195,20 @@ def correct_epoch(
     previous_position: np.ndarray | None,
     causal: bool = False,
     systems: tuple[str, ...] = SYSTEMS,
+    iono: str = "auto",
+    smoother: Smoother | None = None,
 ) -> tuple[EpochMeasurements, np.ndarray | None]:
     """Corrected measurements of `epoch` and the receiver position used for the geometry;
     `causal` uses only ephemerides received by the epoch; `systems` are those used (the others'
-    observations are dropped as "system not used")."""
+    observations are dropped as "system not used"); `iono` the ionosphere model
+    (`dual_frequency.MODES`), its carriers smoothed by `smoother` (None: the codes alone)."""
     coefficients = store.iono or DEFAULT_COEFFICIENTS
+    second = second_codes(epoch) if iono != "klobuchar" else {}
     staged = []
     for (system, prn), m in _usable(epoch, drops, systems).items():
+        if iono == "dual" and (system, prn) not in second:
+            drops.drop("no second frequency")
+            continue
         eph, reason = store.select(prn, epoch.tow, causal, system)
         if eph is None:
             drops.drop(reason)
@@ -145,7 +216,12 @@ def correct_epoch(
         t_tx, st = transmission_state(eph, epoch.tow, m.pr)
         sat_clock = C * l1_clock(eph, st.clock)
         prr = pseudorange_rate(m.doppler, st.drift)
-        staged.append((prn, m.pr + sat_clock, prr, st, sat_clock, system))
+        measured = None
+        if (system, prn) in second:
+            band, m2 = second[(system, prn)]
+            delay, arc = measured_delay(m, band, m2, epoch.tow, (system, prn), smoother)
+            measured = (delay - group_delay_term(eph, band), arc)
+        staged.append((prn, m.pr + sat_clock, prr, st, sat_clock, system, measured))
     position = previous_position
     if len(staged) >= 4:
         fix = solve_fix(
@@ -162,16 +238,33 @@ def correct_epoch(
         return EpochMeasurements(epoch.week, epoch.tow, ()), None
     lat, lon, alt = (float(v) for v in ecef_to_geodetic(position))
     sats = []
-    for prn, pr, prr, st, sat_clock, system in staged:
+    for prn, pr, prr, st, sat_clock, system, measured in staged:
         tau = np.linalg.norm(st.pos - position) / C
         seen = rotate_z(st.pos, OMEGA_E * tau)  # where the satellite is seen from, at reception
         el, az = (float(v[0]) for v in elevation_azimuth(position, seen[None, :], lat, lon))
-        iono = klobuchar_delay(lat, lon, el, az, epoch.tow, coefficients) if el > 0 else 0.0
+        if measured is None:
+            delay = klobuchar_delay(lat, lon, el, az, epoch.tow, coefficients) if el > 0 else 0.0
+            model, arc = "klobuchar", 0
+        else:
+            delay, arc = measured
+            model = "dual" if arc > 0 else "dual code"
         tropo = tropo_delay(lat, alt, el)
         sats.append(
             SatMeasurement(
-                prn, pr - iono - tropo, prr, st.pos, st.vel, el, az, iono, tropo, sat_clock, system
-            )
+                prn,
+                pr - delay - tropo,
+                prr,
+                st.pos,
+                st.vel,
+                el,
+                az,
+                delay,
+                tropo,
+                sat_clock,
+                system,
+                model,
+                arc,
+            )  # fmt: skip
         )
     return EpochMeasurements(epoch.week, epoch.tow, tuple(sats)), position
 
@@ -182,11 +275,13 @@ def correct_log(
     drops: DropCounter,
     causal: bool = False,
     systems: tuple[str, ...] = SYSTEMS,
+    iono: str = "auto",
+    smoother: Smoother | None = None,
 ) -> list[EpochMeasurements]:
-    """Every epoch corrected, in order."""
+    """Every epoch corrected, in order (`iono`, `smoother`: as `correct_epoch`)."""
     out = []
     position = None
     for epoch in epochs:
-        em, position = correct_epoch(epoch, store, drops, position, causal, systems)
+        em, position = correct_epoch(epoch, store, drops, position, causal, systems, iono, smoother)
         out.append(em)
     return out

@@ -18,6 +18,7 @@ import numpy as np
 from harness.gnss.channels import CoverageWindow
 from harness.gnss_raw.channels import plan_channels
 from harness.gnss_raw.drops import DropCounter
+from harness.gnss_raw.dual_frequency import MODES, Smoother
 from harness.gnss_raw.ephemeris import LETTERS, SYSTEMS, EphemerisStore, build_store
 from harness.gnss_raw.observations import (
     EpochMeasurements,
@@ -45,6 +46,9 @@ class FrontEnd:
         mask_deg: the elevation mask applied.
         first_position: ECEF position of the first epoch's own fix (m), to start the FMU.
         systems: the systems used.
+        iono: the ionosphere model (`dual_frequency.MODES`).
+        smoother: the carrier arcs of the dual-frequency delay and why they restarted (None:
+            the codes alone).
     """
 
     log: UbxLog | RinexLog
@@ -55,6 +59,8 @@ class FrontEnd:
     mask_deg: float
     first_position: np.ndarray
     systems: tuple[str, ...] = ("GPS",)
+    iono: str = "auto"
+    smoother: Smoother | None = None
 
     @property
     def tow(self) -> np.ndarray:
@@ -75,13 +81,34 @@ class FrontEnd:
         lines = [
             log.summary(),
             "ephemerides: " + ", ".join(eph),
-            "ionosphere: " + iono,
+            f"ionosphere: --iono {self.iono}; Klobuchar coefficients: {iono}",
+            *self.iono_lines(),
             f"channels: {n_used} measurements on {len(self.plan)} epochs, mask {self.mask_deg} deg",
         ]
         lines += [f"refused ephemeris data: {r}: {n}" for r, n in self.store.refused.items()]
         lines += [f"dropped: {r}: {n}" for r, n in self.drops.table()]
         lines += [f"read problem: {p}" for p in self.log.problems]
         return lines
+
+    def iono_lines(self) -> list[str]:
+        """How many channel measurements had which ionosphere, per system, and why the
+        carrier arcs restarted."""
+        out = []
+        on = [s for ch in self.plan for s in ch if s is not None]
+        for system in self.systems:
+            sats = [s for s in on if s.system == system]
+            models = {m: sum(s.iono_model == m for s in sats) for m in ("dual", "dual code")}
+            arcs = sorted(s.arc for s in sats if s.arc > 0)
+            median = arcs[len(arcs) // 2] if arcs else 0
+            out.append(
+                f"ionosphere {system}: dual-frequency {models['dual']} (carrier-smoothed, median"
+                f" arc {median} epochs), dual-frequency code alone {models['dual code']},"
+                f" Klobuchar {len(sats) - sum(models.values())} of {len(sats)} measurements"
+            )
+        if self.smoother is not None and self.iono != "klobuchar":
+            why = ", ".join(f"{k} {v}" for k, v in sorted(self.smoother.restarts.items()))
+            out.append(f"ionosphere arcs restarted: {why or 'never'}")
+        return out
 
 
 def front_end(
@@ -91,14 +118,22 @@ def front_end(
     causal: bool = False,
     systems: tuple[str, ...] = SYSTEMS,
     nav: str | Path | None = None,
+    iono: str = "auto",
+    smoothing: bool = True,
 ) -> FrontEnd:
     """Read `source` and build the FMU channels: a UBX log, or with `nav` (its RINEX 3
     navigation file) a RINEX 3 observation file. `schedule` withholds satellites (s from the
     first epoch); `causal` uses an ephemeris only from the epoch it was received (real time;
     for RINEX, from its record's transmission time) instead of everywhere in the log
     (post-processing, RTKLIB's way); `systems` are the systems used ("GPS", "Galileo"; the
-    others' observations are dropped and counted). A missing or unreadable file is a
-    `ValueError` naming it (`rinex_text.RinexError` for RINEX)."""
+    others' observations are dropped and counted); `iono` the ionosphere model
+    (`dual_frequency.MODES`: auto, the default, measures it where the satellite's second
+    frequency is tracked and uses Klobuchar elsewhere), `smoothing` False takes the codes'
+    delay alone (the ionosphere-free code combination, as RTKLIB's dual-frequency single point
+    solution does). A missing or unreadable file is a `ValueError` naming it
+    (`rinex_text.RinexError` for RINEX)."""
+    if iono not in MODES:
+        raise ValueError(f"ionosphere model {iono!r}: choose from {MODES}")
     unknown = set(systems) - set(SYSTEMS)
     if unknown or not systems:
         raise ValueError(f"systems {systems}: choose from {SYSTEMS}")
@@ -111,13 +146,14 @@ def front_end(
     else:
         log, store = read_rinex(source, nav, systems)
     drops = DropCounter()
-    corrected = correct_log(log.epochs, store, drops, causal, systems)
+    smoother = Smoother() if smoothing else None
+    corrected = correct_log(log.epochs, store, drops, causal, systems, iono, smoother)
     epochs = [e for e in corrected if e.sats]
     if not epochs:
         raise ValueError(f"{source}: no epoch with a usable {' or '.join(systems)} measurement")
     plan = plan_channels(epochs, math.radians(mask_deg), drops, schedule)
     first = _first_position(epochs)
-    return FrontEnd(log, store, epochs, plan, drops, mask_deg, first, systems)
+    return FrontEnd(log, store, epochs, plan, drops, mask_deg, first, systems, iono, smoother)
 
 
 def _first_position(epochs: list[EpochMeasurements]) -> np.ndarray:
