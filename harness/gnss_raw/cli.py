@@ -1,6 +1,8 @@
 """`gpsins gnss-raw`: a u-blox log (or a RINEX 3 observation and navigation pair, `--rinex`)
 through the front end and the FMU's GNSS-only fix, scored against the RTK reference beside
-RTKLIB's single-point solution of the same log."""
+RTKLIB's single-point solution of the same log with the same ionosphere model: Klobuchar for
+`--iono klobuchar`, else the dual-frequency (ionosphere-free code) one, the Klobuchar one
+shown too."""
 
 from __future__ import annotations
 
@@ -10,6 +12,7 @@ import tempfile
 from pathlib import Path
 
 from harness.gnss_raw import rtklib
+from harness.gnss_raw.dual_frequency import MODES
 from harness.gnss_raw.gnss_only import fmu_gnss_fixes
 from harness.gnss_raw.pipeline import DEFAULT_MASK_DEG, front_end
 from harness.gnss_raw.reference import read_pos
@@ -22,7 +25,15 @@ def cmd_gnss_raw(args: argparse.Namespace) -> int:
     systems = tuple(name.strip() for name in args.systems.split(","))
     source, nav = (args.rinex[0], args.rinex[1]) if args.rinex else (args.ubx, None)
     try:
-        fe = front_end(source, args.mask, causal=args.causal, systems=systems, nav=nav)
+        fe = front_end(
+            source,
+            args.mask,
+            causal=args.causal,
+            systems=systems,
+            nav=nav,
+            iono=args.iono,
+            smoothing=not args.no_iono_smoothing,
+        )
     except ValueError as err:
         raise SystemExit(f"error: {err}") from err
     for line in fe.report():
@@ -30,6 +41,7 @@ def cmd_gnss_raw(args: argparse.Namespace) -> int:
     fixes = fmu_gnss_fixes(args.fmu, fe)
     print(f"FMU GNSS-only fixes: {int(fixes.valid.sum())} of {len(fixes.tow)} epochs")
     spp = None
+    others = {}
     if not args.no_rtklib:
         if not rtklib.available():
             raise SystemExit("error: RTKLIB not found (apt-get install rtklib) or use --no-rtklib")
@@ -41,13 +53,23 @@ def cmd_gnss_raw(args: argparse.Namespace) -> int:
                 if "Galileo" in fe.systems:  # convbin decodes no Galileo ephemeris: add ours
                     nav = rtklib.mixed_nav(nav, fe.store, Path(tmp) / "mixed.nav")
             out = Path(tmp) / "spp.pos"
-            spp = read_pos(rtklib.spp(obs, nav, out, args.mask, systems=fe.systems))
+            klobuchar = read_pos(rtklib.spp(obs, nav, out, args.mask, systems=fe.systems))
+            spp = klobuchar
+            if args.iono != "klobuchar":  # the yardstick of the same model: iono-free codes
+                out = Path(tmp) / "spp_dual.pos"
+                spp = read_pos(rtklib.spp(obs, nav, out, args.mask, systems=fe.systems, dual=True))
+                others["rnx2rtkp SPP, Klobuchar"] = klobuchar
+                if "Galileo" in fe.systems:
+                    print(
+                        "note: rnx2rtkp 2.4.3 combines Galileo E1 with E5b only: its"
+                        " dual-frequency solution has no Galileo satellite without E5b"
+                    )
     if not args.ref:
         return 0
     ref = read_pos(args.ref)
     qualities = tuple(int(q) for q in args.ref_quality.split(","))
     print(f"reference: {args.ref}, epochs of quality {list(qualities)}")
-    for line in score(fe, fixes, ref, spp, qualities).lines():
+    for line in score(fe, fixes, ref, spp, qualities, others).lines():
         print(line)
     if args.tight or args.withheld:
         from harness.gnss_raw.tight import coupled_run
@@ -96,6 +118,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     s.add_argument(
         "--systems", default="GPS,Galileo", help="systems used: GPS,Galileo (default) or GPS"
     )
+    add_iono_arguments(s)
     s.add_argument("--no-rtklib", action="store_true", help="skip the rnx2rtkp comparison")
     s.add_argument(
         "--causal", action="store_true", help="an ephemeris only from its reception (real time)"
@@ -104,3 +127,21 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     s.add_argument("--tight", action="store_true", help="also TC, LC and INS-only with the IMU")
     s.add_argument("--withheld", action="store_true", help="also the withheld-satellite windows")
     s.set_defaults(func=cmd_gnss_raw)
+
+
+def add_iono_arguments(parser: argparse.ArgumentParser) -> None:
+    """`--iono` and `--no-iono-smoothing` (`gnss-raw`, `replay --raw`)."""
+    parser.add_argument(
+        "--iono",
+        choices=MODES,
+        default="auto",
+        help="L1 ionosphere: measured from the satellite's second frequency (GPS L2C, Galileo"
+        " E5b/E5a) and carrier-smoothed where tracked, Klobuchar elsewhere (auto, default);"
+        " measured only (dual: the others dropped); Klobuchar only",
+    )
+    parser.add_argument(
+        "--no-iono-smoothing",
+        action="store_true",
+        help="the dual-frequency delay from the codes alone (the ionosphere-free code"
+        " combination, as rnx2rtkp's dual-frequency single point solution)",
+    )

@@ -80,15 +80,23 @@ def spp(
     tropo: bool = True,
     trace: bool = False,
     systems: tuple[str, ...] = ("GPS",),
+    dual: bool = False,
 ) -> Path:
     """rnx2rtkp single-point solution to `out` (`.pos`); `iono`, `tropo` False turn the
     Klobuchar and Saastamoinen models off (rnx2rtkp's own defaults are off); `trace` also
     writes `out.trace` (level 4); `systems` are those used (Galileo needs a navigation file
-    with Galileo records: `mixed_nav`)."""
+    with Galileo records: `mixed_nav`). `dual` solves on the ionosphere-free code combination
+    instead of Klobuchar (`pos1-ionoopt=dual-freq`, frequencies L1+L2): GPS L1/L2 with the
+    broadcast clock and no T_GD; Galileo only E1/E5b (rnx2rtkp 2.4.3's pntpos), so a Galileo
+    satellite without E5b (the walk's) is left out of it."""
     conf = out.with_suffix(".conf")
-    iono, tropo = ("brdc" if iono else "off"), ("saas" if tropo else "off")
+    iono = "dual-freq" if dual else ("brdc" if iono else "off")
+    tropo = "saas" if tropo else "off"
     navsys = sum(NAVSYS[name] for name in set(systems))
-    conf.write_text(SPP_OPTIONS.format(mask_deg=mask_deg, iono=iono, tropo=tropo, navsys=navsys))
+    text = SPP_OPTIONS.format(mask_deg=mask_deg, iono=iono, tropo=tropo, navsys=navsys)
+    if dual:
+        text = text.replace("=l1\n", "=l1+2\n")
+    conf.write_text(text)
     cmd = ["rnx2rtkp", "-k", str(conf), "-o", str(out), str(obs), str(nav)]
     if trace:
         cmd[1:1] = ["-x", "4"]

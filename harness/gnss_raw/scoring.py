@@ -5,7 +5,7 @@ reference position.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -36,12 +36,14 @@ class GnssOnlyScore:
     fmu_minus_rtklib: np.ndarray | None
     residual_mean: dict[str, float]
     residual_rms: float
+    others: dict[str, ErrorSummary] = field(default_factory=dict)
 
     def lines(self) -> list[str]:
         """Printable summary."""
         out = [self.fmu.line("FMU gnss_* vs RTK reference")]
         if self.rtklib is not None:
             out.append(self.rtklib.line("rnx2rtkp SPP vs RTK ref."))
+            out += [s.line(name) for name, s in self.others.items()]
             out.append(
                 f"ratio FMU / RTKLIB horizontal RMSE: {self.fmu.h_rmse / self.rtklib.h_rmse:.4f}"
             )
@@ -59,15 +61,21 @@ def score(
     ref: PosFile,
     spp: PosFile | None,
     qualities: tuple[int, ...] = (Q_FIX,),
+    others: dict[str, PosFile] | None = None,
 ) -> GnssOnlyScore:
     """Errors on the epochs where the FMU has a fix, the reference has one of `qualities`
-    (default fixed RTK) and (if given) RTKLIB has a solution."""
+    (default fixed RTK) and (if given) RTKLIB has a solution, and every one of `others` (more
+    RTKLIB solutions, by name) too."""
+    others = others or {}
     j = match_epochs(fixes.tow, ref.tow)
     use = fixes.valid & (j >= 0)
     use &= np.isin(ref.quality[np.maximum(j, 0)], qualities)
     if spp is not None:
         k = match_epochs(fixes.tow, spp.tow)
         use &= k >= 0
+    ko = {name: match_epochs(fixes.tow, p.tow) for name, p in others.items()}
+    for kk in ko.values():
+        use &= kk >= 0
     if not use.any():
         raise ValueError(
             f"no epoch with an FMU fix, a reference of quality {list(qualities)} and an RTKLIB"
@@ -83,8 +91,12 @@ def score(
         spp_llh = (spp.lat[ks], spp.lon[ks], spp.height[ks])
         rtk = ErrorSummary.of(ned_errors(*spp_llh, *ref_llh))
         diff = np.abs(ned_errors(*fmu_llh, *spp_llh)).max(axis=0)
+    summaries = {}
+    for name, p in others.items():
+        ks = ko[name][use]
+        summaries[name] = ErrorSummary.of(ned_errors(p.lat[ks], p.lon[ks], p.height[ks], *ref_llh))
     means, rms = residuals(fe, ref, qualities)
-    return GnssOnlyScore(fmu, rtk, diff, means, rms)
+    return GnssOnlyScore(fmu, rtk, diff, means, rms, summaries)
 
 
 def residuals(

@@ -76,6 +76,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         help="with --raw: an ephemeris only from its reception on (real time), not from "
         "anywhere in the log (post-processing)",
     )
+    from harness.gnss_raw.cli import add_iono_arguments
+
+    add_iono_arguments(p)
     p.add_argument("--out", default="report", help="folder for the figures and JSON")
     p.set_defaults(func=cmd_replay)
     return p
@@ -91,6 +94,8 @@ def cmd_replay(args: argparse.Namespace) -> int:
         raise SystemExit(f"error: FMU {args.fmu} not found; build it with `make fmu`")
     if args.causal and not args.raw:
         raise SystemExit("error: --causal applies to --raw only")
+    if (args.iono != "auto" or args.no_iono_smoothing) and not args.raw:
+        raise SystemExit("error: --iono and --no-iono-smoothing apply to --raw only")
     if args.nav and not args.raw:
         raise SystemExit("error: --nav applies to --raw (a RINEX observation file) only")
     try:
@@ -117,7 +122,14 @@ def cmd_replay(args: argparse.Namespace) -> int:
             from harness.replay.raw import read_raw
 
             mask = float(cfg.parameters.get("elevation_mask", DEFAULT_MASK_DEG))
-            raw = read_raw(args.raw, mask, args.causal, nav=args.nav)
+            raw = read_raw(
+                args.raw,
+                mask,
+                args.causal,
+                nav=args.nav,
+                iono=args.iono,
+                smoothing=not args.no_iono_smoothing,
+            )
         replay = run_replay(cfg, args.fmu, args.outage, args.seconds, args.runner, outside, raw)
     except (ConfigError, LogError, ValueError) as e:
         raise SystemExit(f"error: {e}") from e

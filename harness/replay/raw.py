@@ -84,13 +84,18 @@ def read_raw(
     causal: bool = False,
     systems: tuple[str, ...] = SYSTEMS,
     nav: str | Path | None = None,
+    iono: str = "auto",
+    smoothing: bool = True,
 ) -> RawFeed:
     """Run the front end on the u-blox log `path` (or, with `nav`, the RINEX 3 observation file
-    `path` and navigation file `nav`) with `systems` (GPS and Galileo by default); raise
+    `path` and navigation file `nav`) with `systems` (GPS and Galileo by default) and the
+    ionosphere model `iono` (`smoothing`: as `front_end`); raise
     `ValueError` naming the file when it is missing or gives no usable epoch."""
     if not Path(path).is_file():
         raise ValueError(f"{path}: raw log not found")
-    fe = front_end(path, mask_deg, causal=causal, systems=systems, nav=nav)
+    fe = front_end(
+        path, mask_deg, causal=causal, systems=systems, nav=nav, iono=iono, smoothing=smoothing
+    )
     used = [i for i, ch in enumerate(fe.plan) if any(s is not None for s in ch)]
     if not used:
         raise ValueError(f"{path}: no epoch has a satellite above the {mask_deg} deg mask")
