@@ -23,8 +23,9 @@ DATA = ROOT / "data" / "walk_0827"
 
 @pytest.fixture(scope="module")
 def fe():
-    # GPS only: the figures below are those of the four GPS satellites.
-    return front_end(DATA / "gnss_1730.ubx", systems=("GPS",))
+    # GPS only: the figures below are those of the four GPS satellites; Klobuchar, the model
+    # of the RTKLIB solution it is compared with.
+    return front_end(DATA / "gnss_1730.ubx", systems=("GPS",), iono="klobuchar")
 
 
 def test_fmu_gnss_only_fix_equals_rtklib_spp(fmu_path, fe, tmp_path):
@@ -43,6 +44,27 @@ def test_fmu_gnss_only_fix_equals_rtklib_spp(fmu_path, fe, tmp_path):
     assert s.fmu.h_rmse <= 1.1 * s.rtklib.h_rmse
     assert (s.fmu_minus_rtklib < [0.01, 0.01, 0.02]).all(), s.fmu_minus_rtklib
     assert 7.0 < s.fmu.h_rmse < 10.0  # the four-satellite geometry's error on this log
+
+
+def test_fmu_dual_frequency_fix_against_rtklib_iono_free_spp(fmu_path, tmp_path):
+    """GPS L1/L2C: the FMU's fix on the code-only dual-frequency ranges is rnx2rtkp's
+    ionosphere-free single point solution (the same model) to centimetres; carrier-smoothed
+    (the default) it stays within 1.1 times RTKLIB's error on the same epochs, and both lose
+    the Klobuchar north bias (rnx2rtkp's Klobuchar solution: +4.1 m)."""
+    if not rtklib.available():
+        pytest.fail("RTKLIB (convbin, rnx2rtkp) not found: apt-get install rtklib (.ci/run does)")
+    obs, nav = rtklib.to_rinex(DATA / "gnss_1730.ubx", tmp_path)
+    spp = read_pos(rtklib.spp(obs, nav, tmp_path / "spp.pos", 15.0, dual=True))
+    ref = read_pos(DATA / "gnss_1730_sf.pos")
+    codes = front_end(DATA / "gnss_1730.ubx", systems=("GPS",), iono="dual", smoothing=False)
+    s = score(codes, fmu_gnss_fixes(fmu_path, codes), ref, spp)
+    assert s.fmu.n >= 340
+    assert (s.fmu_minus_rtklib < [0.01, 0.01, 0.03]).all(), s.fmu_minus_rtklib
+    assert abs(s.rtklib.mean_n) < 1.0
+    smoothed = front_end(DATA / "gnss_1730.ubx", systems=("GPS",))
+    s = score(smoothed, fmu_gnss_fixes(fmu_path, smoothed), ref, spp)
+    assert s.fmu.h_rmse <= 1.1 * s.rtklib.h_rmse
+    assert abs(s.fmu.mean_n) < 1.5
 
 
 def test_galileo_channels_reach_the_fmu_as_their_own_time_scale(fmu_path):

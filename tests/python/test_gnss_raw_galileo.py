@@ -182,7 +182,21 @@ def store(log):
 
 @pytest.fixture(scope="module")
 def fe():
-    return front_end(UBX, MASK)
+    # Klobuchar: RTKLIB's model in the comparisons below (the dual-frequency ionosphere is
+    # tested in test_gnss_raw_iono.py).
+    return front_end(UBX, MASK, iono="klobuchar")
+
+
+def test_galileo_is_paired_with_e5a_on_the_walk(log):
+    """The walk's receiver tracks Galileo E1 C, E5a Q and E6 B (sigIds 0, 4, 8), no E5b: with
+    `--iono auto` every Galileo channel measurement has a dual-frequency (E1/E5a) delay."""
+    signals = {m.signal for e in log.epochs for m in e.measurements if m.gnss == "Galileo"}
+    assert signals == {0, 4, 8}
+    auto = front_end(UBX, MASK)
+    on = [s for ch in auto.plan for s in ch if s is not None and s.system == "Galileo"]
+    assert {s.iono_model for s in on} == {"dual", "dual code"}
+    assert sum(s.iono_model == "dual" for s in on) > 0.8 * len(on)
+    assert any(line.startswith("ionosphere Galileo: dual-frequency") for line in auto.report())
 
 
 def test_real_log_gives_consistent_galileo_ephemerides(log, store):

@@ -30,9 +30,11 @@ def log():
 
 @pytest.fixture(scope="module")
 def fe():
-    """The GPS-only front end: the figures below are those of the four GPS satellites (the
-    GPS + Galileo front end is tested in test_gnss_raw_galileo.py)."""
-    return front_end(UBX, MASK, systems=("GPS",))
+    """The GPS-only front end with Klobuchar (RTKLIB's model when compared below): the figures
+    below are those of the four GPS satellites (the GPS + Galileo front end is tested in
+    test_gnss_raw_galileo.py, the dual-frequency ionosphere in test_gnss_raw_iono.py and
+    below)."""
+    return front_end(UBX, MASK, systems=("GPS",), iono="klobuchar")
 
 
 @pytest.fixture(scope="module")
@@ -73,6 +75,11 @@ def test_decoding_agrees_with_pyubx2(log):
             assert m.doppler == pytest.approx(getattr(theirs, "doMes" + k), rel=1e-7)
             assert m.cno == getattr(theirs, "cno" + k)
             assert m.pr_valid == bool(getattr(theirs, "prValid" + k))
+            assert m.carrier == getattr(theirs, "cpMes" + k)
+            assert m.locktime == getattr(theirs, "locktime" + k)
+            assert m.cp_valid == bool(getattr(theirs, "cpValid" + k))
+            assert m.half_cycle == bool(getattr(theirs, "halfCyc" + k))
+            assert m.sub_half == bool(getattr(theirs, "subHalfCyc" + k))
     for ours, theirs in zip(log.subframes, sfrbx, strict=False):
         assert (ours.gnss, ours.sv) == (GNSS_NAMES[theirs.gnssId], theirs.svId)
         assert ours.words == tuple(
@@ -262,3 +269,30 @@ def test_causal_use_waits_for_each_ephemeris(log):
     total = sum(len(e.measurements) for e in log.epochs)
     used = sum(sum(s is not None for s in ch) for ch in fe.plan)
     assert used + sum(fe.drops.values()) == total
+
+
+def test_dual_frequency_codes_reproduce_rtklib_iono_free_spp(rinex, tmp_path):
+    """With the ionosphere from the two codes alone (no smoothing), the corrected GPS L1 C/A
+    ranges are the L1/L2C ionosphere-free combination with the broadcast clock: rnx2rtkp's
+    dual-frequency single point solution (`pos1-ionoopt=dual-freq`, which applies no T_GD)
+    lands within millimetres of ours. Subtracting T_GD on top of the measured delay, or keeping
+    Klobuchar, would put metres between them."""
+    fe = front_end(UBX, MASK, systems=("GPS",), iono="dual", smoothing=False)
+    assert {s.iono_model for e in fe.epochs for s in e.sats} == {"dual code"}
+    spp = read_pos(rtklib.spp(*rinex, tmp_path / "spp.pos", MASK, dual=True))
+    k = match_epochs(fe.tow, spp.tow)
+    diffs = []
+    for e, j in zip(fe.epochs, k, strict=True):
+        if j < 0 or len(e.sats) < 4:
+            continue
+        pr = [s.pr for s in e.sats]
+        fix = solve_fix([s.pos for s in e.sats], [s.vel for s in e.sats], pr, [0.0] * len(pr))
+        d_lat = (math.degrees(fix.lat) - spp.lat[j]) * 111e3
+        d_lon = (math.degrees(fix.lon) - spp.lon[j]) * 85e3
+        diffs.append((d_lat, d_lon, fix.alt - spp.height[j]))
+    diffs = np.array(diffs)
+    assert len(diffs) >= 500
+    assert (np.abs(diffs).max(axis=0) < [0.01, 0.01, 0.03]).all(), np.abs(diffs).max(axis=0)
+    # The measured delay with T_GD taken out is positive and metres, as an ionosphere is.
+    delays = np.array([s.iono for e in fe.epochs for s in e.sats])
+    assert 0.0 < np.median(delays) < 20.0

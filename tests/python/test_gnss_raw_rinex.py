@@ -31,7 +31,9 @@ def head(text: str, label: str) -> str:
 
 @pytest.fixture(scope="module")
 def ubx_fe():
-    return front_end(UBX, MASK)
+    # Klobuchar on both inputs: convbin writes GPS L2C but not the log's Galileo E5a, so the
+    # dual-frequency front ends differ by input (compared below on GPS).
+    return front_end(UBX, MASK, iono="klobuchar")
 
 
 @pytest.fixture(scope="module")
@@ -48,7 +50,7 @@ def rinex(ubx_fe, tmp_path_factory):
 @pytest.fixture(scope="module")
 def rinex_fe(rinex):
     obs, nav = rinex
-    return front_end(obs, MASK, nav=nav)
+    return front_end(obs, MASK, nav=nav, iono="klobuchar")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -79,6 +81,25 @@ def test_rinex_front_end_gives_the_ubx_channels(ubx_fe, rinex_fe):
     for reason in ("no ephemeris", "unhealthy"):
         assert rinex_fe.drops[reason] == ubx_fe.drops[reason] > 0
     assert rinex_fe.report()[1] == ubx_fe.report()[1]  # "ephemerides: G10 x1, ..."
+
+
+def test_rinex_dual_frequency_codes_give_the_ubx_ranges(rinex):
+    """GPS L1/L2C from the RINEX pair (C2L) and from the UBX log: the code-only ionosphere gives
+    the same ranges to the codes' 1 mm rounding times the combination's 2.5."""
+    obs, nav = rinex
+    u = front_end(UBX, MASK, systems=("GPS",), iono="dual", smoothing=False)
+    r = front_end(obs, MASK, systems=("GPS",), nav=nav, iono="dual", smoothing=False)
+    d = [
+        b.pr - a.pr
+        for pu, pr in zip(u.plan, r.plan, strict=True)
+        for a, b in zip(pu, pr, strict=True)
+        if a is not None
+    ]
+    assert len(d) == 2136 and np.abs(d).max() < 3e-3
+    # Smoothed, both have arcs (the RINEX ones cut by the loss of lock indicators).
+    smoothed = front_end(obs, MASK, systems=("GPS",), nav=nav)
+    on = [s for ch in smoothed.plan for s in ch if s is not None]
+    assert sum(s.iono_model == "dual" for s in on) > 0.5 * len(on)
 
 
 def test_rinex_doppler_has_the_ubx_sign(rinex):
@@ -152,7 +173,10 @@ def test_observation_excerpt_read_field_by_field(tmp_path):
     assert (e07.gnss, e07.sv, e07.signal) == ("Galileo", 7, 0)  # E1 B+C as the E1 signal
     assert (e07.pr, e07.doppler, e07.cno) == (23205808.406, 0.0, 48.0)  # blank Doppler
     assert (r05.gnss, r05.signal, r05.pr) == ("GLONASS", OTHER_SIGNAL, 21000000.123)
-    assert obs.ignored == {"G L1C": 2}  # the carrier phase, counted, not read
+    assert not obs.ignored  # the L1 carrier phase is read now
+    assert g10.carrier == 108129693.934 and g10.cp_valid
+    assert g10.slip and g10.half_cycle  # its LLI 1: lock lost (bit 0), half cycle known (bit 1)
+    assert g23.cp_valid and g23.carrier == 108650635.858 and not g23.slip  # no code, a phase
     later = obs.epochs[1].measurements[0]
     assert (later.pr, later.doppler, later.cno) == (20576346.113, 1064.1, 50.0)
 
@@ -304,7 +328,7 @@ def test_truncated_and_corrupted_files_named_and_the_rest_used(ubx_fe, rinex, tm
     bad_nav = tmp_path / "bad.nav"
     bad_nav.write_text("\n".join(nav_lines[: e33 + 5]) + "\n")
 
-    fe = front_end(bad_obs, MASK, nav=bad_nav)
+    fe = front_end(bad_obs, MASK, nav=bad_nav, iono="klobuchar")
     texts = [str(p) for p in fe.log.problems]
     assert len(texts) == 4, texts
     first = lines[mid][2:29].strip()
@@ -368,6 +392,8 @@ def test_gnss_raw_command_on_rinex_gives_the_ubx_figures(rinex, fmu_path):
         line = next(x for x in out.splitlines() if x.startswith("FMU gnss_* vs RTK reference"))
         return float(line.split("horizontal RMSE")[1].split()[0])
 
-    from_rinex, from_ubx = run("--rinex", str(obs), str(nav)), run()
+    # Klobuchar: convbin's RINEX has no Galileo E5a, so the measured ionosphere differs by input.
+    from_rinex = run("--rinex", str(obs), str(nav), "--iono", "klobuchar")
+    from_ubx = run("--iono", "klobuchar")
     assert abs(rmse(from_rinex) - rmse(from_ubx)) < 0.01, (from_rinex, from_ubx)
     assert "rnx2rtkp SPP vs RTK ref." in from_rinex

@@ -11,6 +11,7 @@ from harness.gnss.channels import CoverageWindow
 from harness.gnss_raw.compare import ned_errors
 from harness.gnss_raw.gnss_only import fmu_gnss_fixes
 from harness.gnss_raw.gps_time import WEEK_S
+from harness.gnss_raw.observations import epoch_fix
 from harness.gnss_raw.pipeline import front_end
 from harness.gnss_raw.reference import Q_FIX, match_epochs, read_pos
 from harness.gnss_raw.tight import GPS_ORIGIN_UNIX, coupled_run
@@ -40,8 +41,9 @@ def test_tight_coupling_follows_the_raw_fix_without_fault(fmu_path, fe, ref):
     tc = run.summary(ref)
     assert tc.n > 300
     # The error is the satellites' own (1-7 m offsets per satellite through the whole log, no
-    # redundancy with four): coupling cannot remove it, but must not add to it much.
-    assert tc.h_rmse < 1.15 * 8.47
+    # redundancy with four): coupling cannot remove it, but must not add to it much (the
+    # GNSS-only fix: 7.96 m with the dual-frequency ionosphere, 8.47 m with Klobuchar).
+    assert tc.h_rmse < 1.15 * 7.96
     # The velocity is where the IMU helps: better than the FMU's own Doppler velocity.
     assert run.velocity_rmse(ref) < 0.85 * run.velocity_rmse(ref, "gnss")
 
@@ -95,19 +97,26 @@ def test_tight_coupling_on_gps_and_galileo_estimates_the_time_offset(fmu_path, f
         assert np.isfinite(run.outputs[name]).all()
     assert (run.outputs["nav_status"] != 3).all()
     assert np.mean(run.outputs["sats_used"] >= 8) > 0.9
-    # The receiver's Galileo-minus-GPS offset: the least-squares fixes put it at -0.05 m
-    # (spread 0.6 m); the filter's estimate settles near it instead of absorbing ranges.
+    # The receiver's Galileo-minus-GPS offset: with the dual-frequency ionosphere it holds the
+    # difference of the receiver's own L1/L2C and E1/E5a delays, and the least-squares fixes
+    # put it at +2.5 m (spread 2.1 m; with Klobuchar -0.05 m, spread 0.6 m); the filter's
+    # estimate settles near it instead of absorbing ranges.
+    offsets = [epoch_fix(e.sats).system_offsets.get(1) for e in fe_both.epochs]
+    lsq = np.mean([o for o in offsets if o is not None])
+    assert 1.5 < lsq < 3.5
     late = run.t_gpst > run.t_gpst[0] + 30.0
     isb = run.outputs["nav_isb"][late]
-    assert np.abs(isb).max() < 3.0 and np.std(isb) < 1.0, (isb.min(), isb.max())
+    assert np.abs(isb - lsq).max() < 2.0 and np.std(isb) < 1.0, (isb.min(), isb.max())
     # Against the fixes' own FMU solution: every single-point solution of this log, RTKLIB's
-    # too, sits about 8 m off the reference (docs/gnss_raw.md); about its mean the coupled
-    # solution is far steadier, and its offset from the reference stays that of the ranges.
+    # too, sits metres off the reference (docs/gnss_raw.md); about its mean the coupled
+    # solution is far steadier, and with the dual-frequency ionosphere (the default) it beats
+    # the fix against the reference too (6.0 m against 6.8 m; with Klobuchar it did not: 8.50
+    # against 8.36 m).
     fixes = fmu_gnss_fixes(fmu_path, fe_both)
     gnss = _gnss_errors(fixes, ref)
     tc = run.errors_at(ref)
     assert _h_rmse(tc, tc.mean(0)) < 0.75 * _h_rmse(gnss, gnss.mean(0))
-    assert _h_rmse(tc) < 1.1 * _h_rmse(gnss)
+    assert _h_rmse(tc) < _h_rmse(gnss)
     assert run.velocity_rmse(ref) < 0.85 * run.velocity_rmse(ref, "gnss")
 
 
