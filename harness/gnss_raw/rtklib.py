@@ -1,7 +1,8 @@
 """RTKLIB (Debian package `rtklib`) as the independent yardstick: `convbin` turns the UBX log
 into RINEX 3, `rnx2rtkp` computes its single-point solution with the same systems, signals,
-elevation mask and models as this package (GPS L1 C/A and Galileo E1, broadcast Klobuchar,
-Saastamoinen).
+elevation mask and models as this package (GPS L1 C/A and Galileo E1, Saastamoinen; broadcast
+Klobuchar, or with `--iono auto|dual` its dual-frequency ionosphere-free solution, which
+rnx2rtkp 2.4.3 forms for GPS L1/L2 only: it pairs Galileo E1 with E5b alone).
 
 Galileo: convbin (2.4.3) decodes no Galileo ephemeris from the walk's log, although its E1-B
 pages hold every word type 1-5 and word type 0 with GST (its trace shows it reading this
