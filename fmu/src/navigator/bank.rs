@@ -421,6 +421,87 @@ pub(super) mod tests {
         }
     }
 
+    /// The innovations the gate watch widens by are taken against the filter's estimate: with
+    /// the clock bias at 100 m and the drift at 3 m/s, ranges 105, 105, 105, 111 m long and rates
+    /// 3.2, 3.2, 3.2, 3.5 m/s high widen exactly as 5, 5, 5, 11 m and 0.2, 0.2, 0.2, 0.5 m/s
+    /// would with a zero clock (common part 5 and 0.2, spread 6 and 0.3).
+    #[test]
+    fn the_gate_watch_widens_by_the_innovations_against_the_estimated_clock() {
+        use crate::navigator::aiding::{Batch, TightEpoch};
+        use crate::navigator::gate_watch::{Component, ComponentSet};
+        let c = config(Mode::Tight);
+        let (ctx, r, v) = plain_context(Vector3::new(40.0, -10.0, 2.0));
+        let epoch = offset_epoch(&r, &v, &[105.0, 105.0, 105.0, 111.0], &[3.2, 3.2, 3.2, 3.5]);
+        let elevations = [0.5; crate::gnss::MAX_CHANNELS];
+        let batch = TightEpoch { epoch: &epoch, elevations: &elevations, mask: 0.1, pr_sd: 1.0, prr_sd: 0.1 };
+        for (component, clock, common, spread) in [
+            (Component::PseudorangeRate, CLOCK_DRIFT, 0.2, 0.3),
+            (Component::Pseudorange, CLOCK_BIAS, 5.0, 6.0),
+        ] {
+            let Bank::Tight(mut f) = Bank::new(&c) else { panic!("tight bank") };
+            f.reset_state(CLOCK_BIAS, 100.0, 1.0);
+            f.reset_state(CLOCK_DRIFT, 3.0, 0.01);
+            let before = f.ekf.p;
+            let mut which = ComponentSet::default();
+            which.insert(component);
+            batch.widen(&mut f, &ctx, &which);
+            let grew = f.ekf.p[(clock, clock)] - before[(clock, clock)];
+            let want = common * common + spread * spread;
+            assert!((grew - want).abs() < 1e-6 * want, "{component:?}: clock {grew}, want {want}");
+        }
+    }
+
+    /// A tight epoch fuses the pseudorange and the rate of every channel at or above the
+    /// elevation mask, ungated here: elevations 0.5, 0.1 (the mask itself), 0.05 and 0.5 rad use
+    /// channels 0, 1 and 3, six scalars; channel 2 below the mask is left out, counted nowhere.
+    /// Fusing one component alone, a channel with its scalar accepted is still used.
+    #[test]
+    fn a_tight_epoch_fuses_the_channels_at_or_above_the_mask() {
+        use crate::navigator::aiding::{Batch, TightEpoch};
+        use crate::navigator::gate_watch::{Component, ComponentSet};
+        let c = config(Mode::Tight);
+        let (ctx, r, v) = plain_context(Vector3::zeros());
+        let epoch = offset_epoch(&r, &v, &[0.0; 4], &[0.0; 4]);
+        let mut elevations = [f64::NAN; crate::gnss::MAX_CHANNELS];
+        elevations[..4].copy_from_slice(&[0.5, 0.1, 0.05, 0.5]);
+        let batch = TightEpoch { epoch: &epoch, elevations: &elevations, mask: 0.1, pr_sd: 1.0, prr_sd: 0.1 };
+        let Bank::Tight(mut f) = Bank::new(&c) else { panic!("tight bank") };
+        let out = batch.fuse(&mut f, &ctx, 0.0);
+        assert_eq!(out.used, 0b1011);
+        assert_eq!((out.all.accepted, out.all.rejected), (6, 0));
+        for component in [Component::Pseudorange, Component::PseudorangeRate] {
+            assert_eq!(out.watched.get(component).accepted, 3, "{component:?}");
+            let Bank::Tight(mut f) = Bank::new(&c) else { panic!("tight bank") };
+            let mut which = ComponentSet::default();
+            which.insert(component);
+            let out = batch.fuse_ungated(&mut f, &ctx, &which);
+            assert_eq!(out.used, 0b1011, "{component:?} alone");
+            assert_eq!((out.all.accepted, out.all.rejected), (3, 0), "{component:?} alone");
+        }
+    }
+
+    /// Through the gate, a channel whose range is 1 km and whose rate is 100 m/s off, after three
+    /// good ones have pinned the clock, has both scalars refused: the epoch counts 6 accepted
+    /// and 2 refused, and the channel is not used.
+    #[test]
+    fn a_tight_epoch_counts_the_refused_scalars_and_leaves_their_channel_unused() {
+        use crate::navigator::aiding::{Batch, TightEpoch};
+        use crate::navigator::gate_watch::Component;
+        let c = config(Mode::Tight);
+        let (ctx, r, v) = plain_context(Vector3::zeros());
+        let epoch = offset_epoch(&r, &v, &[0.0, 0.0, 0.0, 1000.0], &[0.0, 0.0, 0.0, 100.0]);
+        let elevations = [0.5; crate::gnss::MAX_CHANNELS];
+        let batch = TightEpoch { epoch: &epoch, elevations: &elevations, mask: 0.1, pr_sd: 1.0, prr_sd: 0.1 };
+        let Bank::Tight(mut f) = Bank::new(&c) else { panic!("tight bank") };
+        let out = batch.fuse(&mut f, &ctx, 5.0);
+        assert_eq!(out.used, 0b0111);
+        assert_eq!((out.all.accepted, out.all.rejected), (6, 2));
+        for component in [Component::Pseudorange, Component::PseudorangeRate] {
+            let t = out.watched.get(component);
+            assert_eq!((t.accepted, t.rejected), (3, 1), "{component:?}");
+        }
+    }
+
     #[test]
     fn the_state_now_of_a_filter_with_every_state_set_is_the_propagated_one() {
         // No zero entry: the "nothing to move" shortcut must not apply, and the extrapolation
