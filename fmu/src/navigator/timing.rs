@@ -190,6 +190,78 @@ mod tests {
         assert!((170..=175).contains(&kept), "{kept} states kept");
     }
 
+    /// Between two recorded states the position and velocity are interpolated linearly and the
+    /// attitude is the nearer state's, a tie going to the later one. States at 0, 0.25 and
+    /// 0.5 s (times exact in binary, so the weights are 1/4, 1/2 and 3/4 exactly).
+    #[test]
+    fn a_state_between_two_records_is_interpolated_with_the_nearer_attitude() {
+        let rec = |k: f64| NavState {
+            pos: Geodetic::new(0.5 + 1e-5 * k, 0.2 - 2e-5 * k, 100.0 + 40.0 * k),
+            v_ned: Vector3::new(3.0 + 4.0 * k, -1.0 - 8.0 * k, 0.5 + 2.0 * k),
+            q_nb: Quat::from_euler_angles(0.0, 0.0, 0.1 + 0.3 * k),
+        };
+        let mut t = Timing::new(0.0, 1.0);
+        for k in 0..3 {
+            t.record(0.25 * k as f64, &rec(k as f64), 0.25);
+        }
+        // At 0.0625 s: a quarter of the way from the first record to the second, and so on.
+        for (at, w, nearer) in
+            [(0.0625, 0.25, 0.0), (0.125, 0.5, 1.0), (0.1875, 0.75, 1.0), (0.3125, 1.25, 1.0)]
+        {
+            let s = t.state_at(at).expect("within the history");
+            let want = rec(w);
+            assert!((s.pos.lat - want.pos.lat).abs() < 1e-15, "{at}: lat {}", s.pos.lat);
+            assert!((s.pos.lon - want.pos.lon).abs() < 1e-15, "{at}: lon {}", s.pos.lon);
+            assert!((s.pos.alt - want.pos.alt).abs() < 1e-12, "{at}: alt {}", s.pos.alt);
+            assert!((s.v_ned - want.v_ned).norm() < 1e-12, "{at}: v {}", s.v_ned);
+            assert_eq!(s.q_nb, rec(nearer).q_nb, "{at}: the attitude of the nearer record");
+        }
+        // On a record, that record.
+        assert_eq!(t.state_at(0.25), Some(rec(1.0)));
+    }
+
+    /// With the IMU stamped early (offset -0.2 s), the measurement belongs to the state 0.2 s
+    /// back: the velocity latency (0.1 s) is made up by the INS velocity change over the
+    /// 0.1 s before that state, not by the change up to the present one. Accelerating north
+    /// at 2 m/s^2: the velocity grows by 0.2 m/s (up to the present it would be 0.6 m/s).
+    #[test]
+    fn a_late_velocity_of_a_past_state_is_moved_forward_to_that_state() {
+        let mut t = Timing::new(-0.2, 0.1);
+        let dt = 0.01;
+        for k in 0..100 {
+            t.record(k as f64 * dt, &state(2.0 * k as f64 * dt), dt);
+        }
+        let at = 0.99 - 0.2;
+        let pvt =
+            PvtFix { pos: Geodetic::new(0.5, 0.2, 0.0), v_ned: Vector3::new(5.0, 0.0, 0.0), sd: [0.0; 3] };
+        let set = Aiding { zupt: false, pvt: Some(pvt), raw: None };
+        let mut a = Cow::Borrowed(&set);
+        t.compensate_velocity(&mut a, at, &state(1.98));
+        let v = a.pvt.unwrap().v_ned.x;
+        assert!((v - 5.2).abs() < 1e-9, "{v}");
+    }
+
+    /// A measurement whose own time falls exactly half-way between two step starts (offset
+    /// 0.125 s, steps of 0.25 s, all exact in binary) is fused at the later step, never against
+    /// a state from before its time.
+    #[test]
+    fn a_measurement_half_a_step_late_is_fused_at_the_later_step() {
+        let mut t = Timing::new(0.125, 0.0);
+        let pvt = PvtFix { pos: Geodetic::new(0.5, 0.2, 0.0), v_ned: Vector3::zeros(), sd: [0.0; 3] };
+        let dt = 0.25;
+        let mut fused_at = None;
+        for k in 0..8 {
+            let set =
+                if k == 2 { Aiding { zupt: false, pvt: Some(pvt), raw: None } } else { Aiding::default() };
+            let (due, _) = t.due(&set, k as f64 * dt, dt);
+            if due.pvt.is_some() {
+                assert!(fused_at.is_none(), "fused once");
+                fused_at = Some(k);
+            }
+        }
+        assert_eq!(fused_at, Some(3));
+    }
+
     #[test]
     fn a_positive_offset_delays_a_measurement_by_the_offset() {
         let mut t = Timing::new(0.3, 0.0);
