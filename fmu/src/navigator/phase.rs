@@ -195,11 +195,12 @@ mod tests {
     }
 
     /// Aligning in motion, the IMU's specific force alone cannot tell rest from a steady
-    /// 1 m/s: the GNSS says the vehicle moves, so no block levels at rest; at 0 m/s, it does.
+    /// 1 m/s: the GNSS says the vehicle moves, so no block levels at rest; at 0 m/s, it does,
+    /// and at exactly the moving speed (0.5 m/s, which is not above it) too.
     /// The navigator's clock runs through the alignment (2 s of 10 ms samples).
     #[test]
     fn a_gnss_speed_keeps_the_in_motion_alignment_from_leveling_at_rest() {
-        for (speed, leveled) in [(1.0, false), (0.0, true)] {
+        for (speed, leveled) in [(1.0, false), (0.0, true), (MOVING_GNSS_SPEED, true)] {
             let mut c = config(Mode::Loose);
             c.align = Alignment::InMotion;
             let mut nav = Navigator::new(c).unwrap();

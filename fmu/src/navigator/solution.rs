@@ -247,4 +247,29 @@ mod tests {
         let s = nav.solution();
         assert!((s.accel_bias.z - 0.01).abs() < 3e-3, "{}", s.accel_bias);
     }
+
+    /// Likewise the gyro bias: an IMU at rest whose x gyro reads 5e-5 rad/s too much (the
+    /// tilt it builds shows in the fixes through gravity), aided at rest for 120 s in open
+    /// loop, reports an x bias of +5e-5 rad/s.
+    #[test]
+    fn open_loop_gyro_bias_is_reported_with_its_sign() {
+        use crate::navigator::bank::tests::config;
+        use crate::navigator::config::Mode;
+        use crate::navigator::mechanize::at_rest_increment;
+        use crate::navigator::{Aiding, PvtFix};
+        let mut c = config(Mode::Uncoupled);
+        c.sensors.gyro_bias_sd = 1e-4;
+        let mut nav = Navigator::new(c).unwrap();
+        let bg = Vector3::new(5e-5, 0.0, 0.0);
+        // The true sample of the resting IMU, before the INS has tilted.
+        let mut inc = at_rest_increment(&nav.ins, 0.01);
+        inc.dtheta += bg * 0.01;
+        for k in 0..12_000 {
+            let pvt =
+                (k % 10 == 0).then_some(PvtFix { pos: c.init.pos, v_ned: Vector3::zeros(), sd: [0.0; 3] });
+            nav.step(&inc, &Aiding { pvt, ..Default::default() });
+        }
+        let s = nav.solution();
+        assert!((s.gyro_bias.x - 5e-5).abs() < 1e-6, "{}", s.gyro_bias);
+    }
 }

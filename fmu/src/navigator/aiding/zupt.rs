@@ -83,4 +83,22 @@ mod tests {
             "{rate} {span}"
         );
     }
+
+    /// A ZUPT/ZARU while turning at 0.05 rad/s about every axis (through a 5-sigma gate, with
+    /// a rate sigma near 3e-5 rad/s): the three zero-velocity scalars are fused, the three
+    /// zero-rate scalars refused, and the update counts 3 accepted and 3 refused.
+    #[test]
+    fn a_zupt_counts_its_refused_rate_scalars() {
+        use crate::earth::earth_rate_ned;
+        use crate::navigator::bank::{tests::config, Bank};
+        use crate::navigator::config::Mode;
+        let c = config(Mode::Loose);
+        let Bank::Loose(mut f) = Bank::new(&c) else { panic!("loose bank") };
+        let mut ctx = crate::measure::testing::context();
+        ctx.state.v_ned = Vector3::zeros();
+        let earth = ctx.state.q_nb.inverse() * earth_rate_ned(ctx.state.pos.lat);
+        ctx.omega_ib_b = earth + Vector3::new(0.05, -0.05, 0.05);
+        let out = fuse_zupt(&mut *f, &ctx, 5.0, c.sensors.gyro_noise, 0.1);
+        assert_eq!((out.all.accepted, out.all.rejected), (3, 3));
+    }
 }
