@@ -19,6 +19,13 @@ DEFAULT_COEFFICIENTS = (
 )
 
 
+def obliquity_factor(elevation: float) -> float:
+    """Klobuchar's slant factor F = 1 + 16 (0.53 - E)^3 (E the elevation in semicircles): the
+    slant delay over the vertical one at the pierce point; 1.0 near the zenith, 2.4 at 15 deg,
+    3.4 on the horizon."""
+    return 1.0 + 16.0 * (0.53 - elevation / PI_SC) ** 3
+
+
 def klobuchar_delay(
     lat: float,
     lon: float,
@@ -38,7 +45,7 @@ def klobuchar_delay(
     lam_i = lon / PI_SC + psi * math.sin(azimuth) / math.cos(phi_i * PI_SC)
     phi_m = phi_i + 0.064 * math.cos((lam_i - 1.617) * PI_SC)
     t = (4.32e4 * lam_i + tow) % 86400.0
-    f = 1.0 + 16.0 * (0.53 - el) ** 3
+    f = obliquity_factor(elevation)
     per = max(sum(b * phi_m**n for n, b in enumerate(beta)), 72000.0)
     amp = max(sum(a * phi_m**n for n, a in enumerate(alpha)), 0.0)
     x = 2.0 * math.pi * (t - 50400.0) / per
