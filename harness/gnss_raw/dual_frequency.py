@@ -41,9 +41,10 @@ against L2 P(Y) (ISC_L1C/A, ISC_L2C of IS-GPS-200 30.3.3.3.1.1, in CNAV only). T
 30.3.3.3.1.1.1's with ISC_L1C/A = 0 and L2C delayed as L2 P(Y) (ISC_L2C = (1 - gamma) T_GD):
 what they differ by (a few tenths of a ns per satellite, times up to 2.5) stays in the ranges.
 The receiver's own L1-L2 delay enters every dual-frequency range of a system alike (its clock
-takes it), but not a Klobuchar one of the same system: with `auto`, a system whose satellites
-mix the two models carries that difference between them (on the walk every satellite used has
-both codes at nearly every epoch).
+takes it), but not a Klobuchar one of the same system: with `auto`, the single-frequency
+satellites of a system that mixes the two models get Klobuchar scaled to the epoch's
+dual-frequency delays, with that term (`iono_scaling`; on the walk every satellite used has
+both codes at every epoch, so nothing is scaled there).
 
 Arcs (when the levelling starts again). The arc of a satellite goes on from its previous epoch
 when all hold, else a new arc starts with this epoch:

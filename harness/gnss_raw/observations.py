@@ -11,11 +11,14 @@ satellite's second code (GPS L2C, Galileo E5b or E5a) and smoothed with the two 
 the satellite's group delay that the measurement holds (`dual_frequency`: the combination is
 then the ionosphere-free one with the broadcast clock, T_GD not counted twice), where the
 receiver gives that code valid (`auto`, the default; `dual`: only there, the others dropped);
-else Klobuchar's. Galileo E1 is on the L1 frequency (1575.42 MHz): the same Klobuchar delay
-(the broadcast GPS coefficients, as a single-frequency user mixing the systems applies them,
-not Galileo's NeQuick), the same wavelength for the Doppler. u-blox reports E1 as sigId 0
-(E1-C, the pilot) or 1 (E1-B, the data channel); the walk's log has E1-C only. One E1 signal
-per satellite is used, E1-C when a receiver reports both.
+else Klobuchar's: with `auto`, scaled to the epoch's dual-frequency delays of the satellite's
+system where it has any, k K + b (`iono_scaling`: so that both kinds of range carry the same
+receiver term), plain where it has none or with `klobuchar`. Galileo E1 is on the L1
+frequency (1575.42 MHz): the same Klobuchar delay (the broadcast GPS coefficients, as a
+single-frequency user mixing the systems applies them, not Galileo's NeQuick), the same
+wavelength for the Doppler. u-blox reports E1 as sigId 0 (E1-C, the pilot) or 1 (E1-B, the
+data channel); the walk's log has E1-C only. One E1 signal per satellite is used, E1-C when a
+receiver reports both.
 
 The receiver clock bias and drift stay in (the FMU estimates them), and so does the receiver's
 Galileo-minus-GPS time offset. Elevation, azimuth and the model delays need a receiver
@@ -49,6 +52,7 @@ from harness.gnss_raw.dual_frequency import (
     group_delay_term,
 )
 from harness.gnss_raw.ephemeris import L1CA, LETTERS, SYSTEMS, EphemerisStore
+from harness.gnss_raw.iono_scaling import ScaleFit, fit_scale
 from harness.gnss_raw.klobuchar import DEFAULT_COEFFICIENTS, klobuchar_delay
 from harness.gnss_raw.orbit import OMEGA_E, l1_clock, transmission_state
 from harness.gnss_raw.troposphere import tropo_delay
@@ -75,8 +79,11 @@ class SatMeasurement:
         iono, tropo, sat_clock: the corrections applied (m): pr_c = pr + sat_clock - iono - tropo.
         system: "GPS" or "Galileo".
         iono_model: "klobuchar", or "dual" (measured from two frequencies; "dual code": from
-            the codes alone, the carriers unusable at this epoch or the smoothing off).
+            the codes alone, the carriers unusable at this epoch or the smoothing off), or
+            "scaled" / "scaled k" (Klobuchar scaled, k and b or k alone: `scale`).
         arc: epochs of the carrier arc the dual-frequency delay was levelled over (0: none).
+        scale: for "scaled" (k and b fitted) and "scaled k" (k alone): Klobuchar's delay
+            scaled to the epoch's dual-frequency delays of the system (`iono_scaling`).
     """
 
     prn: int
@@ -92,6 +99,7 @@ class SatMeasurement:
     system: str = "GPS"
     iono_model: str = "klobuchar"
     arc: int = 0
+    scale: ScaleFit | None = None
 
     @property
     def sat_id(self) -> str:
@@ -237,14 +245,32 @@ def correct_epoch(
         drops.drop("no position yet", len(staged))
         return EpochMeasurements(epoch.week, epoch.tow, ()), None
     lat, lon, alt = (float(v) for v in ecef_to_geodetic(position))
-    sats = []
-    for prn, pr, prr, st, sat_clock, system, measured in staged:
+    seen_from = []
+    for _, _, _, st, _, _, _ in staged:
         tau = np.linalg.norm(st.pos - position) / C
         seen = rotate_z(st.pos, OMEGA_E * tau)  # where the satellite is seen from, at reception
         el, az = (float(v[0]) for v in elevation_azimuth(position, seen[None, :], lat, lon))
+        seen_from.append((el, az))
+
+    def klobuchar(el: float, az: float) -> float:
+        return klobuchar_delay(lat, lon, el, az, epoch.tow, coefficients) if el > 0 else 0.0
+
+    fits = {}
+    if iono == "auto":
+        fits = _scale_fits(staged, seen_from, klobuchar)
+    sats = []
+    for (prn, pr, prr, st, sat_clock, system, measured), (el, az) in zip(
+        staged, seen_from, strict=True
+    ):
+        fit = None
         if measured is None:
-            delay = klobuchar_delay(lat, lon, el, az, epoch.tow, coefficients) if el > 0 else 0.0
-            model, arc = "klobuchar", 0
+            delay = klobuchar(el, az)
+            fit = fits.get(system) if el > 0 else None
+            if fit is None:
+                model, arc = "klobuchar", 0
+            else:
+                delay = fit.delay(delay)
+                model, arc = ("scaled" if fit.both else "scaled k"), 0
         else:
             delay, arc = measured
             model = "dual" if arc > 0 else "dual code"
@@ -264,9 +290,28 @@ def correct_epoch(
                 system,
                 model,
                 arc,
+                fit,
             )  # fmt: skip
         )
     return EpochMeasurements(epoch.week, epoch.tow, tuple(sats)), position
+
+
+def _scale_fits(staged, seen_from, klobuchar) -> dict[str, ScaleFit]:
+    """System -> Klobuchar scaled to its dual-frequency delays at this epoch (`iono_scaling`),
+    for each system with a single-frequency satellite above the horizon and a dual-frequency
+    one above the horizon to fit on."""
+    single = {s[5] for s, (el, _) in zip(staged, seen_from, strict=True) if s[6] is None and el > 0}
+    fits = {}
+    for system in single:
+        dual = [
+            (s[6][0], klobuchar(el, az), el)
+            for s, (el, az) in zip(staged, seen_from, strict=True)
+            if s[5] == system and s[6] is not None and el > 0
+        ]
+        fit = fit_scale(*zip(*dual, strict=True)) if dual else None
+        if fit is not None:
+            fits[system] = fit
+    return fits
 
 
 def correct_log(

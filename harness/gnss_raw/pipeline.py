@@ -20,6 +20,7 @@ from harness.gnss_raw.channels import plan_channels
 from harness.gnss_raw.drops import DropCounter
 from harness.gnss_raw.dual_frequency import MODES, Smoother
 from harness.gnss_raw.ephemeris import LETTERS, SYSTEMS, EphemerisStore, build_store
+from harness.gnss_raw.iono_scaling import ScaleFit
 from harness.gnss_raw.observations import (
     EpochMeasurements,
     SatMeasurement,
@@ -100,15 +101,36 @@ class FrontEnd:
             models = {m: sum(s.iono_model == m for s in sats) for m in ("dual", "dual code")}
             arcs = sorted(s.arc for s in sats if s.arc > 0)
             median = arcs[len(arcs) // 2] if arcs else 0
+            fits = [s.scale for s in sats if s.scale is not None]
+            scaled = f" ({len(fits)} scaled)" if fits else ""
             out.append(
                 f"ionosphere {system}: dual-frequency {models['dual']} (carrier-smoothed, median"
                 f" arc {median} epochs), dual-frequency code alone {models['dual code']},"
-                f" Klobuchar {len(sats) - sum(models.values())} of {len(sats)} measurements"
+                f" Klobuchar {len(sats) - sum(models.values())}{scaled} of {len(sats)}"
+                " measurements"
             )
+            if fits:
+                out.append(_scaled_line(system, fits))
         if self.smoother is not None and self.iono != "klobuchar":
             why = ", ".join(f"{k} {v}" for k, v in sorted(self.smoother.restarts.items()))
             out.append(f"ionosphere arcs restarted: {why or 'never'}")
         return out
+
+
+def _scaled_line(system: str, fits: list[ScaleFit]) -> str:
+    """How the Klobuchar satellites of `system` were scaled (`iono_scaling`)."""
+    both = [f for f in fits if f.both]
+    ks = [f.k for f in fits]
+    line = (
+        f"ionosphere {system}: Klobuchar scaled to the epoch's dual-frequency delays on"
+        f" {len(fits)} measurements, k and b fitted on {len(both)}, k alone on"
+        f" {len(fits) - len(both)}, k clamped on {sum(f.clamped for f in fits)};"
+        f" k {min(ks):.2f} .. {max(ks):.2f}"
+    )
+    if both:
+        bs = [f.b for f in both]
+        line += f", b {min(bs):+.2f} .. {max(bs):+.2f} m"
+    return line
 
 
 def front_end(

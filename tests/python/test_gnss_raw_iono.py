@@ -230,7 +230,8 @@ def test_second_codes_prefer_l2cl_and_e5b_and_need_a_valid_code():
 
 def test_a_satellite_with_l1_only_falls_back_to_klobuchar(monkeypatch):
     """Four satellites; two have L2C. In auto those two get the measured delay (less T_GD),
-    the other two Klobuchar; `dual` drops the two without L2C; `klobuchar` ignores L2C."""
+    the other two Klobuchar scaled to it (`iono_scaling`: k alone with two, their 4 m over
+    Klobuchar's); `dual` drops the two without L2C; `klobuchar` ignores L2C."""
     import harness.gnss_raw.observations as obs
 
     positions = {
@@ -264,7 +265,8 @@ def test_a_satellite_with_l1_only_falls_back_to_klobuchar(monkeypatch):
         if p in (1, 2):
             meas.append(_m("GPS", p, 3, rho + g * C * tgd + g * 4.0))
     epoch = RawEpoch(2381, 100.0, tuple(meas))
-    for mode in ("auto", "dual", "klobuchar"):
+    plain = {}  # Klobuchar's delays, from the first mode
+    for mode in ("klobuchar", "auto", "dual"):
         drops = DropCounter()
         em, _ = correct_epoch(epoch, Store(), drops, receiver, iono=mode)
         by = {s.prn: s for s in em.sats}
@@ -274,11 +276,17 @@ def test_a_satellite_with_l1_only_falls_back_to_klobuchar(monkeypatch):
             assert sorted(by) == [1, 2, 3, 4]
         for p, s in by.items():
             measured = mode != "klobuchar" and p in (1, 2)
-            assert s.iono_model == ("dual code" if measured else "klobuchar")
             if measured:
+                assert s.iono_model == "dual code"
                 assert s.iono == pytest.approx(4.0, abs=1e-6)  # T_GD taken out of it
+            elif mode == "auto":
+                assert s.iono_model == "scaled k" and s.scale.n == 2 and s.scale.b == 0.0
+                assert s.iono == pytest.approx(s.scale.k * plain[p], rel=1e-9)
             else:
+                assert s.iono_model == "klobuchar" and s.scale is None
                 assert s.iono > 0.0 and s.iono != pytest.approx(4.0, abs=1e-3)
+        if mode == "klobuchar":
+            plain = {p: s.iono for p, s in by.items()}
     # Sanity of the stand-in geometry: every satellite above the horizon.
     assert all(s.elevation > 0.0 for s in em.sats)
     assert math.isfinite(em.sats[0].azimuth)
