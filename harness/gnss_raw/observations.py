@@ -31,6 +31,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -54,7 +55,7 @@ from harness.gnss_raw.dual_frequency import (
 from harness.gnss_raw.ephemeris import L1CA, LETTERS, SYSTEMS, EphemerisStore
 from harness.gnss_raw.iono_scaling import ScaleFit, fit_scale
 from harness.gnss_raw.klobuchar import DEFAULT_COEFFICIENTS, klobuchar_delay
-from harness.gnss_raw.orbit import OMEGA_E, l1_clock, transmission_state
+from harness.gnss_raw.orbit import OMEGA_E, SatState, l1_clock, transmission_state
 from harness.gnss_raw.troposphere import tropo_delay
 from harness.gnss_raw.ubx_log import RawEpoch, RawMeasurement
 
@@ -105,6 +106,20 @@ class SatMeasurement:
     def sat_id(self) -> str:
         """RINEX-style name: G10, E07."""
         return f"{LETTERS[self.system]}{self.prn:02d}"
+
+
+class _Staged(NamedTuple):
+    """A satellite of an epoch before its geometry: the range with the satellite clock applied
+    (m), the rate (m/s), the orbit state, the clock term (m), the system, and the measured
+    ionosphere (delay less the group delay, arc) or None (`measured_delay`)."""
+
+    prn: int
+    pr: float
+    prr: float
+    state: SatState
+    sat_clock: float
+    system: str
+    measured: tuple[float, int] | None
 
 
 @dataclass(frozen=True)
@@ -229,15 +244,15 @@ def correct_epoch(
             band, m2 = second[(system, prn)]
             delay, arc = measured_delay(m, band, m2, epoch.tow, (system, prn), smoother)
             measured = (delay - group_delay_term(eph, band), arc)
-        staged.append((prn, m.pr + sat_clock, prr, st, sat_clock, system, measured))
+        staged.append(_Staged(prn, m.pr + sat_clock, prr, st, sat_clock, system, measured))
     position = previous_position
     if len(staged) >= 4:
         fix = solve_fix(
-            [s[3].pos for s in staged],
-            [s[3].vel for s in staged],
-            [s[1] for s in staged],
-            [s[2] for s in staged],
-            system=[SYSTEM_INDEX[s[5]] for s in staged],
+            [s.state.pos for s in staged],
+            [s.state.vel for s in staged],
+            [s.pr for s in staged],
+            [s.prr for s in staged],
+            system=[SYSTEM_INDEX[s.system] for s in staged],
         )
         if fix.valid:
             position = fix.position
@@ -246,9 +261,10 @@ def correct_epoch(
         return EpochMeasurements(epoch.week, epoch.tow, ()), None
     lat, lon, alt = (float(v) for v in ecef_to_geodetic(position))
     seen_from = []
-    for _, _, _, st, _, _, _ in staged:
-        tau = np.linalg.norm(st.pos - position) / C
-        seen = rotate_z(st.pos, OMEGA_E * tau)  # where the satellite is seen from, at reception
+    for s in staged:
+        tau = np.linalg.norm(s.state.pos - position) / C
+        # where the satellite is seen from, at reception
+        seen = rotate_z(s.state.pos, OMEGA_E * tau)
         el, az = (float(v[0]) for v in elevation_azimuth(position, seen[None, :], lat, lon))
         seen_from.append((el, az))
 
@@ -296,17 +312,20 @@ def correct_epoch(
     return EpochMeasurements(epoch.week, epoch.tow, tuple(sats)), position
 
 
-def _scale_fits(staged, seen_from, klobuchar) -> dict[str, ScaleFit]:
+def _scale_fits(
+    staged: list[_Staged], seen_from: list[tuple[float, float]], klobuchar
+) -> dict[str, ScaleFit]:
     """System -> Klobuchar scaled to its dual-frequency delays at this epoch (`iono_scaling`),
     for each system with a single-frequency satellite above the horizon and a dual-frequency
     one above the horizon to fit on."""
-    single = {s[5] for s, (el, _) in zip(staged, seen_from, strict=True) if s[6] is None and el > 0}
+    pairs = list(zip(staged, seen_from, strict=True))
+    single = {s.system for s, (el, _) in pairs if s.measured is None and el > 0}
     fits = {}
     for system in single:
         dual = [
-            (s[6][0], klobuchar(el, az), el)
-            for s, (el, az) in zip(staged, seen_from, strict=True)
-            if s[5] == system and s[6] is not None and el > 0
+            (s.measured[0], klobuchar(el, az), el)
+            for s, (el, az) in pairs
+            if s.system == system and s.measured is not None and el > 0
         ]
         fit = fit_scale(*zip(*dual, strict=True)) if dual else None
         if fit is not None:
