@@ -658,6 +658,11 @@ fn fixed_parameters_cannot_change_after_initialization() {
         assert_eq!(i.set_reals(&["gate_sigma"], &[bad]), ERROR, "gate_sigma = {bad}");
         assert!(i.logged(&["gate_sigma", "[0, 1000]"]));
     }
+    // A value out of range refuses the whole call: the input set with it is not written.
+    let i = stepping(&fmu);
+    assert_eq!(i.set_reals(&["imu_dvel_z"], &[-0.5]), OK);
+    assert_eq!(i.set_real_vrs(&[fmu.vr("imu_dvel_z"), fmu.vr("gate_sigma")], &[7.0, -1.0]), ERROR);
+    assert_eq!(i.get_reals(&["imu_dvel_z"]), (OK, vec![-0.5]), "all-or-nothing set");
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -138,7 +138,7 @@ pub fn aiding(v: &Values, last: &mut Counters) -> Aiding {
         v_ned: vec3(v, vr!("gps_vn")),
         sd: [v[vr!("gps_sd_h")], v[vr!("gps_sd_alt")], v[vr!("gps_sd_vel")]],
     });
-    let raw = (v[vr!("gnss_epoch")] != last.gnss_epoch).then(|| raw_epoch(v));
+    let raw = (v[vr!("gnss_epoch")] != last.gnss_epoch).then(|| Box::new(raw_epoch(v)));
     *last = Counters::from_values(v);
     Aiding { zupt: v[vr!("zupt")] != 0.0, pvt, raw }
 }

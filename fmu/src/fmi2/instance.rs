@@ -254,7 +254,8 @@ impl Instance {
         use FmiState::*;
         self.require(what, &[Instantiated, InitializationMode, StepComplete])?;
         let stepping = self.now.state == StepComplete;
-        for &r in vrs {
+        let mut tuned = false;
+        for (k, &r) in vrs.iter().enumerate() {
             let i = Self::check_vr(r, ty, what)?;
             let a = ACCESS[i];
             match (a.causality, a.variability) {
@@ -267,23 +268,23 @@ impl Instance {
                         VARIABLES[i].name
                     ))
                 }
+                (Causality::Parameter, _) if stepping => {
+                    // A tunable parameter: refuse a value outside its declared range.
+                    let (v, x) = (&VARIABLES[i], value(k));
+                    let (lo, hi) = (v.min.unwrap_or(f64::NEG_INFINITY), v.max.unwrap_or(f64::INFINITY));
+                    if !(x >= lo && x <= hi) {
+                        return Err(format!("{what}: {} = {x} is outside [{lo}, {hi}]", v.name));
+                    }
+                    tuned = true;
+                }
                 _ => {}
             }
         }
+        let values = &mut self.now.values;
         for (k, &r) in vrs.iter().enumerate() {
-            let i = r as usize;
-            let x = value(k);
-            if ACCESS[i].causality == Causality::Parameter && stepping {
-                let v = &VARIABLES[i];
-                // A tunable parameter: refuse a value outside its declared range.
-                let (lo, hi) = (v.min.unwrap_or(f64::NEG_INFINITY), v.max.unwrap_or(f64::INFINITY));
-                if !(x >= lo && x <= hi) {
-                    return Err(format!("{what}: {} = {x} is outside [{lo}, {hi}]", v.name));
-                }
-            }
-            self.now.values[i] = x;
+            values[r as usize] = value(k);
         }
-        if stepping && vrs.contains(&(vr!("gate_sigma") as u32)) {
+        if tuned && vrs.contains(&(vr!("gate_sigma") as u32)) {
             // Tunable parameters reach the navigator at the next step through the config.
             if let Some(nav) = self.now.nav.as_mut() {
                 nav.set_gate_sigma(self.now.values[vr!("gate_sigma")]);

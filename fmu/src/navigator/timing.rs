@@ -55,15 +55,14 @@ impl Timing {
 
     /// The aiding to fuse at communication time `now`, given what the host set now, and the
     /// communication time of the state it belongs to (`None`: the present one).
-    /// Without an IMU offset that is the host's aiding itself, borrowed: an `Aiding` holds a
-    /// whole raw epoch (about 1 kB), not worth copying at every step.
+    /// Without an IMU offset that is the host's aiding itself, borrowed.
     pub fn due<'a>(&mut self, aiding: &'a Aiding, now: f64, dt: f64) -> (Cow<'a, Aiding>, Option<f64>) {
         if self.offset <= 0.0 {
             let at = (self.offset < 0.0).then_some(now + self.offset);
             return (Cow::Borrowed(aiding), at);
         }
         if aiding.pvt.is_some() || aiding.raw.is_some() {
-            let gnss = Aiding { zupt: false, ..*aiding };
+            let gnss = Aiding { zupt: false, ..aiding.clone() };
             self.queue.push_back((now + self.offset, gnss));
         }
         // Fused at the step whose start is nearest to the measurement's own time.
