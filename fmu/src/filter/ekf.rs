@@ -55,11 +55,14 @@ impl<const N: usize> Ekf<N> {
         for i in 0..N {
             self.p[(i, i)] += half_q[i];
         }
+        // The sandwich comes out exactly symmetric (each entry computed once and mirrored).
         phi.sandwich_in_place(&mut self.p);
         for i in 0..N {
             self.p[(i, i)] += half_q[i];
+            if self.p[(i, i)] < 0.0 {
+                self.p[(i, i)] = 0.0;
+            }
         }
-        self.symmetrize();
     }
 
     /// Fuse one scalar measurement (Joseph form, O(N^2)); `gate` in sigmas, 0 disables it.
@@ -93,20 +96,6 @@ impl<const N: usize> Ekf<N> {
             }
         }
         UpdateOutcome::Accepted(normalized)
-    }
-
-    /// Keep P symmetric and its diagonal non-negative.
-    fn symmetrize(&mut self) {
-        for j in 0..N {
-            for i in 0..j {
-                let m = 0.5 * (self.p[(i, j)] + self.p[(j, i)]);
-                self.p[(i, j)] = m;
-                self.p[(j, i)] = m;
-            }
-            if self.p[(j, j)] < 0.0 {
-                self.p[(j, j)] = 0.0;
-            }
-        }
     }
 
     /// 1-sigma of state `i`.

@@ -225,13 +225,12 @@ impl<const N: usize> Transition<N> {
     /// column-major storage. Only the navigation rows of Phi are dense: column j >= 9 of
     /// X Phi^T is Phi[j, j] X[:, j] (plus, for the coupled row r, Phi[r, c] X[:, c]), and of
     /// the first 9 columns only the navigation rows, X[nav, core] Phi[nav, core]^T, take
-    /// products; their other rows are those of the first 9 columns by symmetry. The result
-    /// is symmetric to rounding (the caller averages the two triangles): the navigation block
-    /// is that of Phi (Phi a)^T transposed, bit for bit, and so is the block of the other
-    /// states; an entry between a navigation state and another is one of that product's two.
+    /// products. Each entry is computed once, on or below the diagonal (in the mixed blocks:
+    /// in the columns >= 9), and mirrored, so the result is exactly symmetric; each is, bit
+    /// for bit, one of the two values of the two-pass product Phi (Phi a)^T.
     pub fn sandwich_in_place(&self, a: &mut SMatrix<f64, N, N>) {
         let x = a.as_mut_slice();
-        // X = Phi a, without the rows >= 9 of the first 9 columns (filled by symmetry below).
+        // X = Phi a, without the rows >= 9 of the first 9 columns (mirrored below).
         for (j, col) in x.chunks_exact_mut(N).enumerate() {
             let col = column(col);
             if j < NAV {
@@ -241,39 +240,67 @@ impl<const N: usize> Transition<N> {
                 self.apply_in_place(col);
             }
         }
-        // C[nav, nav] = X[nav, core] Phi[nav, core]^T, before the columns of X are scaled:
-        // column i is sum_k Phi[i, k] X[nav, k].
+        // C[nav, nav] = X[nav, core] Phi[nav, core]^T, before the columns of X are scaled,
+        // on and below the diagonal in blocks of three rows.
         let mut c_nav = [[0.0; NAV]; NAV];
         for (i, c) in c_nav.iter_mut().enumerate() {
-            for (k, x_k) in x.chunks_exact(N).take(CORE).enumerate() {
-                let p = self.nav[k][i];
-                for (y, v) in c.iter_mut().zip(&x_k[..NAV]) {
-                    *y += p * v;
-                }
+            match i {
+                0..3 => self.nav_block_column::<0>(x, i, c),
+                3..6 => self.nav_block_column::<3>(x, i, c),
+                _ => self.nav_block_column::<6>(x, i, c),
             }
         }
-        // Columns j >= 9: Phi[j, j] X[:, j], the coupled one plus Phi[r, c] X[:, c] (taken
-        // before column c is scaled).
+        // Columns j >= 9, the navigation rows and those from j down: Phi[j, j] X[:, j], the
+        // coupled one plus Phi[r, c] X[:, c] (taken before column c is scaled).
         let coupled = self.tail.coupling.map(|(r, c, phi)| {
             let x_c = &x[c * N..(c + 1) * N];
             (r, std::array::from_fn::<f64, N, _>(|i| phi * x_c[i]))
         });
         for (j, col) in x.chunks_exact_mut(N).enumerate().skip(NAV) {
             let d = self.diagonal(j);
-            for v in col.iter_mut() {
+            for v in &mut col[..NAV] {
+                *v *= d;
+            }
+            for v in &mut col[j..] {
                 *v *= d;
             }
         }
         if let Some((r, add)) = coupled {
-            for (v, w) in x[r * N..(r + 1) * N].iter_mut().zip(&add) {
+            let col = &mut x[r * N..(r + 1) * N];
+            for (v, w) in col[..NAV].iter_mut().zip(&add) {
+                *v += w;
+            }
+            for (v, w) in col[r..].iter_mut().zip(&add[r..]) {
                 *v += w;
             }
         }
-        // The first 9 columns: the navigation block, and by symmetry the rows >= 9.
+        // Above the diagonal of the other states' block: from below.
+        for j in NAV + 1..N {
+            for i in NAV..j {
+                x[j * N + i] = x[i * N + j];
+            }
+        }
+        // The first 9 columns: the navigation block, its upper triangle from the lower, and
+        // the rows >= 9 from the columns >= 9.
         for (j, c) in c_nav.iter().enumerate() {
-            x[j * N..j * N + NAV].copy_from_slice(c);
+            for (i, v) in c.iter().enumerate().skip(j) {
+                x[j * N + i] = *v;
+                x[i * N + j] = *v;
+            }
             for i in NAV..N {
                 x[j * N + i] = x[i * N + j];
+            }
+        }
+    }
+
+    /// Rows `FROM..9` of column `i` of X[nav, core] Phi[nav, core]^T added to `c`: the sum
+    /// over k of Phi[i, k] X[nav, k], X column-major with N rows.
+    #[inline(always)]
+    fn nav_block_column<const FROM: usize>(&self, x: &[f64], i: usize, c: &mut [f64; NAV]) {
+        for (nav_k, x_k) in self.nav.iter().zip(x.chunks_exact(N)) {
+            let p = nav_k[i];
+            for (y, v) in c[FROM..].iter_mut().zip(&x_k[FROM..NAV]) {
+                *y += p * v;
             }
         }
     }
@@ -539,18 +566,16 @@ mod tests {
                 assert!(e <= 1e-14 * scale, "N={N} t={t} ({i}, {j}): {} vs {}", c[(i, j)], expect[(i, j)]);
             }
         }
-        // Against the old two-pass sandwich: the navigation block and the block of the other
-        // states are its transpose to the bit; a mixed entry is one of its two values, exact
-        // after symmetrization (both halves equal).
+        // Exactly symmetric, and against the old two-pass sandwich: every entry is one of its
+        // two values to the bit, the one on or below the diagonal but in the mixed blocks the one
+        // in the rows >= 9.
+        assert_eq!(c, c.transpose(), "N={N} t={t}");
         let old = sandwich_reference(&phi, &a);
         for i in 0..N {
             for j in 0..N {
-                if (i < NAV) == (j < NAV) {
-                    assert_eq!(c[(i, j)].to_bits(), old[(j, i)].to_bits(), "N={N} ({i}, {j})");
-                } else {
-                    let (r, k) = if i < NAV { (j, i) } else { (i, j) };
-                    assert_eq!(c[(i, j)].to_bits(), old[(r, k)].to_bits(), "N={N} ({i}, {j})");
-                }
+                let (lo, hi) = (i.min(j), i.max(j));
+                let (r, k) = if (i < NAV) == (j < NAV) { (lo, hi) } else { (hi, lo) };
+                assert_eq!(c[(i, j)].to_bits(), old[(r, k)].to_bits(), "N={N} ({i}, {j})");
             }
         }
     }
