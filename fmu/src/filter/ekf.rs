@@ -84,12 +84,7 @@ impl<const N: usize> Ekf<N> {
         // a symmetric rank-two update, O(N^2) in place. Entry (i, j) adds k_i w_j + w_i k_j and
         // (j, i) the same two products in the other order, so P stays exactly symmetric.
         let w = k * (0.5 * s) - ph;
-        for j in 0..N {
-            let (kj, wj) = (k[j], w[j]);
-            for i in 0..N {
-                self.p[(i, j)] += k[i] * wj + w[i] * kj;
-            }
-        }
+        rank_two_update(&mut self.p, &k, &w);
         for j in 0..N {
             if self.p[(j, j)] < 0.0 {
                 self.p[(j, j)] = 0.0;
@@ -145,6 +140,34 @@ fn sparse_product<const N: usize>(m: &SMatrix<f64, N, N>, h: &SVector<f64, N>) -
     out
 }
 
+/// P += k w^T + w k^T (see [`Ekf::update`]), in the build [`super::simd`] chooses.
+fn rank_two_update<const N: usize>(p: &mut SMatrix<f64, N, N>, k: &SVector<f64, N>, w: &SVector<f64, N>) {
+    #[cfg(target_arch = "x86_64")]
+    if super::simd::has_avx2() {
+        /// The kernel compiled for AVX2.
+        #[target_feature(enable = "avx2")]
+        fn avx2<const N: usize>(p: &mut SMatrix<f64, N, N>, k: &SVector<f64, N>, w: &SVector<f64, N>) {
+            rank_two_kernel(p, k, w)
+        }
+        // SAFETY: the CPU supports AVX2, checked just above.
+        return unsafe { avx2(p, k, w) };
+    }
+    rank_two_kernel(p, k, w)
+}
+
+/// [`rank_two_update`]'s arithmetic.
+#[inline(always)]
+fn rank_two_kernel<const N: usize>(p: &mut SMatrix<f64, N, N>, k: &SVector<f64, N>, w: &SVector<f64, N>) {
+    // Plain slices: nalgebra's own iterators do not vectorize here.
+    let (k, w) = (k.as_slice(), w.as_slice());
+    for (j, col) in p.as_mut_slice().chunks_exact_mut(N).enumerate() {
+        let (kj, wj) = (k[j], w[j]);
+        for ((v, ki), wi) in col.iter_mut().zip(k).zip(w) {
+            *v += ki * wj + wi * kj;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -175,6 +198,23 @@ mod tests {
         assert_eq!(f, before);
         assert!(matches!(f.update(&ScalarObs { z: f64::NAN, ..obs }, 5.0), UpdateOutcome::Invalid));
         assert_eq!(f, before);
+    }
+
+    /// The rank-two update's AVX2 build (chosen on a CPU that has it) gives the baseline
+    /// build's bits, for the tightly coupled size.
+    #[test]
+    fn rank_two_update_is_the_same_in_both_builds() {
+        let v = |s: f64| {
+            SVector::<f64, 30>::from_fn(|i, _| (s * (i as f64 + 1.0)).sin() * 10f64.powi(i as i32 % 7 - 3))
+        };
+        let (k, w) = (v(0.7), v(1.9));
+        let p0 = SMatrix::<f64, 30, 30>::from_fn(|i, j| ((i * 31 + j) as f64 * 0.37).cos());
+        let (mut a, mut b) = (p0, p0);
+        rank_two_update(&mut a, &k, &w);
+        rank_two_kernel(&mut b, &k, &w);
+        assert!(a.iter().zip(b.iter()).all(|(x, y)| x.to_bits() == y.to_bits()));
+        let expect = p0 + k * w.transpose() + w * k.transpose();
+        assert!((a - expect).abs().max() < 1e-14 * expect.abs().max(), "P + k w^T + w k^T");
     }
 
     #[test]

@@ -7,6 +7,7 @@ mod ekf;
 mod interval;
 pub mod layout;
 pub mod nav_error;
+pub mod simd;
 mod transition;
 
 pub use dynamics::{gauss_markov, ins_process_noise, ErrorDynamics, Linearization, NoiseModel};

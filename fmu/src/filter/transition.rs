@@ -229,6 +229,22 @@ impl<const N: usize> Transition<N> {
     /// in the columns >= 9), and mirrored, so the result is exactly symmetric; each is, bit
     /// for bit, one of the two values of the two-pass product Phi (Phi a)^T.
     pub fn sandwich_in_place(&self, a: &mut SMatrix<f64, N, N>) {
+        #[cfg(target_arch = "x86_64")]
+        if super::simd::has_avx2() {
+            /// The kernel compiled for AVX2.
+            #[target_feature(enable = "avx2")]
+            fn avx2<const N: usize>(phi: &Transition<N>, a: &mut SMatrix<f64, N, N>) {
+                phi.sandwich_kernel(a)
+            }
+            // SAFETY: the CPU supports AVX2, checked just above.
+            return unsafe { avx2(self, a) };
+        }
+        self.sandwich_kernel(a)
+    }
+
+    /// [`Transition::sandwich_in_place`], for the build [`super::simd::wide`] chooses.
+    #[inline(always)]
+    fn sandwich_kernel(&self, a: &mut SMatrix<f64, N, N>) {
         let x = a.as_mut_slice();
         // X = Phi a, without the rows >= 9 of the first 9 columns (mirrored below).
         for (j, col) in x.chunks_exact_mut(N).enumerate() {

@@ -242,6 +242,11 @@ fn check_sandwich<const N: usize>(f: &ErrorDynamics<N>, t: f64) {
     // two values to the bit, the one on or below the diagonal but in the mixed blocks the one
     // in the rows >= 9.
     assert_eq!(c, c.transpose(), "N={N} t={t}");
+    // The baseline build of the kernel gives the same bits as the AVX2 one `sandwich_in_place`
+    // chose (on a CPU without AVX2 both are the baseline).
+    let mut baseline = a;
+    phi.sandwich_kernel(&mut baseline);
+    assert!(c.iter().zip(baseline.iter()).all(|(x, y)| x.to_bits() == y.to_bits()), "N={N}: AVX2 differs");
     let old = sandwich_reference(&phi, &a);
     for i in 0..N {
         for j in 0..N {
