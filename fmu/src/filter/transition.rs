@@ -146,6 +146,22 @@ pub struct Transition<const N: usize> {
 impl<const N: usize> Transition<N> {
     /// Phi of `f` held over `t`.
     pub fn of(f: &ErrorDynamics<N>, t: f64) -> Self {
+        #[cfg(target_arch = "x86_64")]
+        if super::simd::has_avx2() {
+            /// The kernel compiled for AVX2.
+            #[target_feature(enable = "avx2")]
+            fn avx2<const N: usize>(f: &ErrorDynamics<N>, t: f64) -> Transition<N> {
+                Transition::of_kernel(f, t)
+            }
+            // SAFETY: the CPU supports AVX2, checked just above.
+            return unsafe { avx2(f, t) };
+        }
+        Self::of_kernel(f, t)
+    }
+
+    /// [`Transition::of`], for the build [`super::simd`] chooses.
+    #[inline(always)]
+    fn of_kernel(f: &ErrorDynamics<N>, t: f64) -> Self {
         debug_assert!(
             (NAV..CORE).all(|i| (0..CORE).all(|j| i == j || f.core[(i, j)] == 0.0)),
             "the sensor-bias rows of F must be diagonal"

@@ -264,6 +264,8 @@ fn plain_array_transition_is_the_matrix_products_to_the_bit() {
         let f = model::<18>(real, &rates, (15, 16, 1.5));
         for t in [0.01, 0.1, 1.0] {
             assert_eq!(Transition::of(&f, t).nav, nav_rows_reference(&f, t), "real {real}, t {t}");
+            // The AVX2 build `of` chose (on a CPU with it) and the baseline build agree.
+            assert_eq!(Transition::of(&f, t), Transition::of_kernel(&f, t), "real {real}, t {t}");
         }
     }
 }
