@@ -64,69 +64,96 @@ impl SigmaPolynomial {
     /// applied to the sums (exact scalings).
     pub fn new<const N: usize>(p: &SMatrix<f64, N, N>, f: &ErrorDynamics<N>, q: &SVector<f64, N>) -> Self {
         let fc = &f.core;
-        let mut f_n = [[0.0; CORE]; NAV];
-        for (i, fi) in f_n.iter_mut().enumerate() {
-            for (k, v) in fi.iter_mut().enumerate() {
+        // The navigation rows of F, padded, and the columns of their nonzeros (bit k).
+        let (mut f_n, mut nz) = ([[0.0; W]; NAV], [0u16; NAV]);
+        for ((fi, m), i) in f_n.iter_mut().zip(&mut nz).zip(0..) {
+            for (k, v) in fi.iter_mut().take(CORE).enumerate() {
                 *v = fc[(i, k)];
+                *m |= u16::from(*v != 0.0) << k;
             }
         }
         let f_bias: [f64; CORE - NAV] = std::array::from_fn(|b| fc[(NAV + b, NAV + b)]);
         // The INS block of P by rows: column k of the storage is row k (P is symmetric).
-        let pc = |k: usize| -> &Row { p.as_slice()[k * N..k * N + CORE].try_into().expect("15") };
-        let d: Row = std::array::from_fn(|k| q[k] * 0.5);
-        // Y = F_n P and 2 G_n in one pass over the nonzeros of F_n.
-        let mut y = [[0.0; CORE]; NAV];
-        let mut g2 = [[0.0; CORE]; NAV];
-        for i in 0..NAV {
-            let (yi, gi) = (&mut y[i], &mut g2[i]);
-            for k in 0..CORE {
-                let a = f_n[i][k];
-                if a != 0.0 {
-                    axpy(yi, a, pc(k));
-                    if k < NAV {
-                        axpy(gi, a, &f_n[k]);
-                    } else {
-                        gi[k] += a * f_bias[k - NAV];
+        // (16 of them, the last a copy of the first that no bit of a 15-bit mask selects.)
+        let pc: [&[f64; CORE]; W] = std::array::from_fn(|k| {
+            let k = k % CORE;
+            p.as_slice()[k * N..k * N + CORE].try_into().expect("a row of 15")
+        });
+        let mut d = [0.0; W];
+        for (dk, qk) in d.iter_mut().zip(q.iter()).take(CORE) {
+            *dk = qk * 0.5;
+        }
+        let nav_mask = (1u16 << NAV) - 1;
+        // Y = F_n P, 2 G_n = F_n[:, nav] F_n + F_n[:, bias] diag(F_bias) and
+        // H = 2 G_n P = F_n[:, nav] Y + F_n[:, bias] diag(F_bias) P[bias, :].
+        let (mut y, mut g2, mut h) = ([[0.0; W]; NAV], [[0.0; W]; NAV], [[0.0; W]; NAV]);
+        for (i, &m) in nz.iter().enumerate() {
+            let mut acc = [0.0; W];
+            for k in ones(m) {
+                axpy(&mut acc, f_n[i][k], pc[k]);
+            }
+            y[i] = acc;
+        }
+        for (i, &m) in nz.iter().enumerate() {
+            let mut acc = [0.0; W];
+            for k in ones(m & nav_mask) {
+                axpy(&mut acc, f_n[i][k], &f_n[k]);
+            }
+            for (k, fb) in (NAV..CORE).zip(&f_bias) {
+                acc[k] += f_n[i][k] * fb;
+            }
+            g2[i] = acc;
+        }
+        for (i, &m) in nz.iter().enumerate() {
+            let mut acc = [0.0; W];
+            for k in ones(m & nav_mask) {
+                axpy(&mut acc, f_n[i][k], &y[k]);
+            }
+            for k in ones(m >> NAV) {
+                axpy(&mut acc, f_n[i][NAV + k] * f_bias[k], pc[NAV + k]);
+            }
+            h[i] = acc;
+        }
+        let mut coef = [[0.0; DEGREE + 1]; ENTRIES.len()];
+        for (c, &(i, j)) in coef.iter_mut().zip(&ENTRIES) {
+            let (fi, fj, gi, gj, hi, hj) = (&f_n[i], &f_n[j], &g2[i], &g2[j], &h[i], &h[j]);
+            // Lanes of the sums over k: Y_i.F_j; H_i.F_j + H_j.F_i + 2 FD_i.F_j;
+            // H_i.G2_j + 2 GD2_i.F_j + 2 FD_i.G2_j; GD2_i.G2_j (u = H_i + 2 FD_i). On the
+            // diagonal, the second is 2 (H_i + FD_i).F_i and the third (H_i + 4 FD_i).G2_i.
+            let mut s = [[0.0; 2]; 4];
+            if i == j {
+                for m in 0..W / 2 {
+                    for l in 0..2 {
+                        let k = 2 * m + l;
+                        let fd = fi[k] * d[k];
+                        s[0][l] += y[i][k] * fi[k];
+                        s[1][l] += 2.0 * (hi[k] + fd) * fi[k];
+                        s[2][l] += (hi[k] + 4.0 * fd) * gi[k];
+                        s[3][l] += gi[k] * d[k] * gi[k];
+                    }
+                }
+            } else {
+                for m in 0..W / 2 {
+                    for l in 0..2 {
+                        let k = 2 * m + l;
+                        let (fd, gd) = (fi[k] * d[k], gi[k] * d[k]);
+                        let u = hi[k] + 2.0 * fd;
+                        s[0][l] += y[i][k] * fj[k];
+                        s[1][l] += u * fj[k] + hj[k] * fi[k];
+                        s[2][l] += u * gj[k] + 2.0 * gd * fj[k];
+                        s[3][l] += gd * gj[k];
                     }
                 }
             }
-        }
-        // 2 G_n P = F_n[:, nav] Y + F_n[:, bias] diag(F_bias) P[bias, :].
-        let mut h = [[0.0; CORE]; NAV];
-        for (hi, fi) in h.iter_mut().zip(&f_n) {
-            for k in 0..NAV {
-                if fi[k] != 0.0 {
-                    axpy(hi, fi[k], &y[k]);
-                }
-            }
-            for k in NAV..CORE {
-                let w = fi[k] * f_bias[k - NAV];
-                if w != 0.0 {
-                    axpy(hi, w, pc(k));
-                }
-            }
-        }
-        let scaled = |m: &[Row; NAV]| -> [Row; NAV] {
-            let mut out = *m;
-            for r in out.iter_mut() {
-                for (v, dk) in r.iter_mut().zip(&d) {
-                    *v *= dk;
-                }
-            }
-            out
-        };
-        let (fd, gd2) = (scaled(&f_n), scaled(&g2));
-        let mut coef = [[0.0; DEGREE + 1]; ENTRIES.len()];
-        for (c, &(i, j)) in coef.iter_mut().zip(&ENTRIES) {
-            let s = Dots::of(i, j, &y, &h, &f_n, &g2, &fd, &gd2);
+            let [s0, s1, s2, s3] = s.map(|v| v[0] + v[1]);
             let d_ij = if i == j { d[i] } else { 0.0 };
             *c = [
-                pc(i)[j],
+                pc[i][j],
                 y[i][j] + y[j][i] + 2.0 * d_ij,
-                0.5 * (h[i][j] + h[j][i]) + s.yf + fd[i][j] + fd[j][i],
-                0.5 * (s.hf + gd2[i][j] + gd2[j][i]) + s.fdf,
-                0.25 * s.hg + 0.5 * (s.gdf + s.fdg),
-                0.25 * s.gdg,
+                0.5 * (hi[j] + hj[i]) + s0 + fi[j] * d[j] + fj[i] * d[i],
+                0.5 * (s1 + gi[j] * d[j] + gj[i] * d[i]),
+                0.25 * s2,
+                0.25 * s3,
             ];
         }
         SigmaPolynomial { coef }
@@ -151,59 +178,27 @@ pub fn sigmas_of<const N: usize>(p: &SMatrix<f64, N, N>) -> Sigmas {
     (v3(POS), v3(VEL), p.fixed_view::<3, 3>(ATT, ATT).into_owned())
 }
 
-/// One row of the INS block (15 columns).
-type Row = [f64; CORE];
+/// Padded row length: the 15 columns of the INS block and a zero, for pairs of lanes.
+const W: usize = 16;
+/// One row of the INS block, padded.
+type Row = [f64; W];
+
+/// The positions of the set bits of `m`, ascending.
+fn ones(mut m: u16) -> impl Iterator<Item = usize> {
+    std::iter::from_fn(move || {
+        (m != 0).then(|| {
+            let k = m.trailing_zeros() as usize;
+            m &= m - 1;
+            k
+        })
+    })
+}
 
 /// y += a x.
 #[inline(always)]
-fn axpy(y: &mut Row, a: f64, x: &Row) {
+fn axpy<const L: usize>(y: &mut Row, a: f64, x: &[f64; L]) {
     for (yi, xi) in y.iter_mut().zip(x) {
         *yi += a * xi;
-    }
-}
-
-/// The dot products of one entry (i, j): H = 2 G_n P, G2 = 2 G_n, FD = F_n D, GD2 = 2 G_n D.
-struct Dots {
-    /// Y_i . F_j
-    yf: f64,
-    /// H_i . F_j + H_j . F_i
-    hf: f64,
-    /// FD_i . F_j
-    fdf: f64,
-    /// H_i . G2_j
-    hg: f64,
-    /// GD2_i . F_j
-    gdf: f64,
-    /// FD_i . G2_j
-    fdg: f64,
-    /// GD2_i . G2_j
-    gdg: f64,
-}
-
-impl Dots {
-    #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
-    fn of(
-        i: usize,
-        j: usize,
-        y: &[Row; NAV],
-        h: &[Row; NAV],
-        f: &[Row; NAV],
-        g2: &[Row; NAV],
-        fd: &[Row; NAV],
-        gd2: &[Row; NAV],
-    ) -> Self {
-        let mut s = Dots { yf: 0.0, hf: 0.0, fdf: 0.0, hg: 0.0, gdf: 0.0, fdg: 0.0, gdg: 0.0 };
-        for k in 0..CORE {
-            s.yf += y[i][k] * f[j][k];
-            s.hf += h[i][k] * f[j][k] + h[j][k] * f[i][k];
-            s.fdf += fd[i][k] * f[j][k];
-            s.hg += h[i][k] * g2[j][k];
-            s.gdf += gd2[i][k] * f[j][k];
-            s.fdg += fd[i][k] * g2[j][k];
-            s.gdg += gd2[i][k] * g2[j][k];
-        }
-        s
     }
 }
 
