@@ -123,6 +123,7 @@ impl SigmaPolynomial {
             let mut s = [[0.0; 2]; 4];
             if i == j {
                 for m in 0..W / 2 {
+                    #[allow(clippy::needless_range_loop)] // k = 2 m + l indexes 5-8 rows
                     for l in 0..2 {
                         let k = 2 * m + l;
                         let fd = fi[k] * d[k];
@@ -134,6 +135,7 @@ impl SigmaPolynomial {
                 }
             } else {
                 for m in 0..W / 2 {
+                    #[allow(clippy::needless_range_loop)] // k = 2 m + l indexes 5-8 rows
                     for l in 0..2 {
                         let k = 2 * m + l;
                         let (fd, gd) = (fi[k] * d[k], gi[k] * d[k]);

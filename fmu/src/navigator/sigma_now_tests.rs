@@ -116,17 +116,41 @@ fn with_the_dynamics_held_the_sigmas_are_the_interval_propagation_exactly() {
     }
 }
 
-/// The coefficients of `SigmaPolynomial::new` against the polynomial expanded densely:
-/// Phi_n = E + tau F_n + tau^2 (F^2)_n / 2 and X = P + tau Q/2 as polynomials of matrices,
-/// coefficient m = sum over a + b + c = m of Phi_a X_c Phi_b^T (plus Q_n/2 at m = 1). Each
-/// coefficient agrees to 1e-12 of the sum of the absolute values of its terms (the rounding
-/// scale), for a random positive definite P and random Q, under the realistic F of a
-/// manoeuvre with Gauss-Markov biases and under F's pattern filled with random values of
-/// order one (so that no term is small beside the others).
+/// The polynomial of `p` under `f` and `q` expanded densely, with the sum of the absolute
+/// values of each coefficient's terms (its rounding scale): Phi_n = E + tau F_n +
+/// tau^2 (F^2)_n / 2 and X = P + tau Q/2 as polynomials of matrices, coefficient m = the sum
+/// over a + b + c = m of Phi_a X_c Phi_b^T (plus Q_n/2 at m = 1).
+type Nav = nalgebra::SMatrix<f64, NAV, NAV>;
+fn dense_expansion<const N: usize>(
+    p: &SMatrix<f64, N, N>,
+    f: &ErrorDynamics<N>,
+    q: &SVector<f64, N>,
+) -> ([Nav; DEGREE + 1], [Nav; DEGREE + 1]) {
+    let fd = f.core;
+    let e = SMatrix::<f64, NAV, CORE>::identity();
+    let phi = [e, fd.fixed_rows::<NAV>(0).into_owned(), (fd * fd).fixed_rows::<NAV>(0) * 0.5];
+    let x = [
+        p.fixed_view::<CORE, CORE>(0, 0).into_owned(),
+        SMatrix::from_diagonal(&(q.fixed_rows::<CORE>(0) * 0.5)),
+    ];
+    let (mut want, mut scale) = ([Nav::zeros(); DEGREE + 1], [Nav::zeros(); DEGREE + 1]);
+    for (a, b, c) in (0..3).flat_map(|a| (0..3).flat_map(move |b| (0..2).map(move |c| (a, b, c)))) {
+        want[a + b + c] += phi[a] * x[c] * phi[b].transpose();
+        scale[a + b + c] += phi[a].abs() * x[c].abs() * phi[b].abs().transpose();
+    }
+    want[1] += x[1].fixed_view::<NAV, NAV>(0, 0);
+    scale[1] += x[1].fixed_view::<NAV, NAV>(0, 0);
+    (want, scale)
+}
+
+/// The coefficients of `SigmaPolynomial::new` against the dense expansion: each agrees to
+/// 1e-12 of its rounding scale, for a random positive definite P and random Q, under the
+/// realistic F of a manoeuvre with Gauss-Markov biases and under F's pattern filled with
+/// random values of order one (so that no term is small beside the others).
 #[test]
 fn coefficients_are_the_dense_expansion_of_the_polynomial() {
     use crate::filter::Linearization;
-    use nalgebra::{Rotation3, SMatrix, SVector};
+    use nalgebra::Rotation3;
     const N: usize = 18;
     let mut seed = 0x2545_f491_4f6c_dd1d_u64;
     let mut rnd = move || {
@@ -144,35 +168,17 @@ fn coefficients_are_the_dense_expansion_of_the_polynomial() {
     let mut scrambled = f;
     scrambled.core.iter_mut().filter(|v| **v != 0.0).for_each(|v| *v = rnd());
     for f in [f, scrambled] {
-        let fd = f.core;
-        let e = SMatrix::<f64, NAV, CORE>::identity();
-        let phi = [e, fd.fixed_rows::<NAV>(0).into_owned(), (fd * fd).fixed_rows::<NAV>(0) * 0.5];
-        let x = [
-            p.fixed_view::<CORE, CORE>(0, 0).into_owned(),
-            SMatrix::from_diagonal(&(q.fixed_rows::<CORE>(0) * 0.5)),
-        ];
+        let (want, scale) = dense_expansion(&p, &f, &q);
         let got = SigmaPolynomial::new(&p, &f, &q);
         let mut worst: f64 = 0.0;
-        for m in 0..=DEGREE {
-            let (mut want, mut scale) =
-                (SMatrix::<f64, NAV, NAV>::zeros(), SMatrix::<f64, NAV, NAV>::zeros());
-            for (a, b, c) in (0..3).flat_map(|a| (0..3).flat_map(move |b| (0..2).map(move |c| (a, b, c)))) {
-                if a + b + c == m {
-                    want += phi[a] * x[c] * phi[b].transpose();
-                    scale += phi[a].abs() * x[c].abs() * phi[b].abs().transpose();
-                }
-            }
-            if m == 1 {
-                want += x[1].fixed_view::<NAV, NAV>(0, 0);
-                scale += x[1].fixed_view::<NAV, NAV>(0, 0);
-            }
-            for (c, &(i, j)) in got.coef.iter().zip(&ENTRIES) {
-                let err = (c[m] - want[(i, j)]).abs() / scale[(i, j)];
+        for (c, &(i, j)) in got.coef.iter().zip(&ENTRIES) {
+            for m in 0..=DEGREE {
+                let err = (c[m] - want[m][(i, j)]).abs() / scale[m][(i, j)];
                 assert!(
                     err < 1e-12,
                     "entry ({i}, {j}) tau^{m}: {} against {} ({err:.1e})",
                     c[m],
-                    want[(i, j)]
+                    want[m][(i, j)]
                 );
                 worst = worst.max(err);
             }
