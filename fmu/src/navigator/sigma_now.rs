@@ -86,34 +86,34 @@ impl SigmaPolynomial {
         let nav_mask = (1u16 << NAV) - 1;
         // Y = F_n P, 2 G_n = F_n[:, nav] F_n + F_n[:, bias] diag(F_bias) and
         // H = 2 G_n P = F_n[:, nav] Y + F_n[:, bias] diag(F_bias) P[bias, :].
-        let (mut y, mut g2, mut h) = ([[0.0; W]; NAV], [[0.0; W]; NAV], [[0.0; W]; NAV]);
-        for (i, &m) in nz.iter().enumerate() {
+        // (Built row by row in place: no zeroed arrays to overwrite.)
+        let y: [Row; NAV] = std::array::from_fn(|i| {
             let mut acc = [0.0; W];
-            for k in ones(m) {
+            for k in ones(nz[i]) {
                 axpy(&mut acc, f_n[i][k], pc[k]);
             }
-            y[i] = acc;
-        }
-        for (i, &m) in nz.iter().enumerate() {
+            acc
+        });
+        let g2: [Row; NAV] = std::array::from_fn(|i| {
             let mut acc = [0.0; W];
-            for k in ones(m & nav_mask) {
+            for k in ones(nz[i] & nav_mask) {
                 axpy(&mut acc, f_n[i][k], &f_n[k]);
             }
             for (k, fb) in (NAV..CORE).zip(&f_bias) {
                 acc[k] += f_n[i][k] * fb;
             }
-            g2[i] = acc;
-        }
-        for (i, &m) in nz.iter().enumerate() {
+            acc
+        });
+        let h: [Row; NAV] = std::array::from_fn(|i| {
             let mut acc = [0.0; W];
-            for k in ones(m & nav_mask) {
+            for k in ones(nz[i] & nav_mask) {
                 axpy(&mut acc, f_n[i][k], &y[k]);
             }
-            for k in ones(m >> NAV) {
+            for k in ones(nz[i] >> NAV) {
                 axpy(&mut acc, f_n[i][NAV + k] * f_bias[k], pc[NAV + k]);
             }
-            h[i] = acc;
-        }
+            acc
+        });
         let mut coef = [[0.0; DEGREE + 1]; ENTRIES.len()];
         for (c, &(i, j)) in coef.iter_mut().zip(&ENTRIES) {
             let (fi, fj, gi, gj, hi, hj) = (&f_n[i], &f_n[j], &g2[i], &g2[j], &h[i], &h[j]);
