@@ -73,6 +73,8 @@ impl SigmaPolynomial {
             }
         }
         let f_bias: [f64; CORE - NAV] = std::array::from_fn(|b| fc[(NAV + b, NAV + b)]);
+        // The Gauss-Markov biases (bit b; random constants have a zero rate).
+        let gm = f_bias.iter().enumerate().fold(0u16, |m, (b, r)| m | u16::from(*r != 0.0) << b);
         // The INS block of P by rows: column k of the storage is row k (P is symmetric).
         // (16 of them, the last a copy of the first that no bit of a 15-bit mask selects.)
         let pc: [&[f64; CORE]; W] = std::array::from_fn(|k| {
@@ -109,7 +111,7 @@ impl SigmaPolynomial {
             for k in ones(nz[i] & nav_mask) {
                 axpy(&mut acc, f_n[i][k], &y[k]);
             }
-            for k in ones(nz[i] >> NAV) {
+            for k in ones((nz[i] >> NAV) & gm) {
                 axpy(&mut acc, f_n[i][NAV + k] * f_bias[k], pc[NAV + k]);
             }
             acc

@@ -145,8 +145,9 @@ fn dense_expansion<const N: usize>(
 
 /// The coefficients of `SigmaPolynomial::new` against the dense expansion: each agrees to
 /// 1e-12 of its rounding scale, for a random positive definite P and random Q, under the
-/// realistic F of a manoeuvre with Gauss-Markov biases and under F's pattern filled with
-/// random values of order one (so that no term is small beside the others).
+/// realistic F of a manoeuvre with Gauss-Markov biases (and with a random-constant
+/// accelerometer bias), and under F's pattern filled with random values of order one (so
+/// that no term is small beside the others).
 #[test]
 fn coefficients_are_the_dense_expansion_of_the_polynomial() {
     use crate::filter::Linearization;
@@ -164,10 +165,13 @@ fn coefficients_are_the_dense_expansion_of_the_polynomial() {
     let c_bn = Rotation3::from_euler_angles(0.2, -0.1, 2.0).into_inner();
     let v_ned = nalgebra::Vector3::new(40.0, -30.0, -2.0);
     let f_ned = nalgebra::Vector3::new(0.8, 1.5, -9.6);
-    f.set_ins(&Linearization { lat: 0.6, alt: 1200.0, v_ned, c_bn, f_ned }, -1.0 / 300.0, -1.0 / 100.0);
+    let point = Linearization { lat: 0.6, alt: 1200.0, v_ned, c_bn, f_ned };
+    let mut constant_accel_bias = f;
+    constant_accel_bias.set_ins(&point, 0.0, -1.0 / 100.0);
+    f.set_ins(&point, -1.0 / 300.0, -1.0 / 100.0);
     let mut scrambled = f;
     scrambled.core.iter_mut().filter(|v| **v != 0.0).for_each(|v| *v = rnd());
-    for f in [f, scrambled] {
+    for f in [f, constant_accel_bias, scrambled] {
         let (want, scale) = dense_expansion(&p, &f, &q);
         let got = SigmaPolynomial::new(&p, &f, &q);
         let mut worst: f64 = 0.0;
