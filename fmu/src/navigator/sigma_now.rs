@@ -63,6 +63,26 @@ impl SigmaPolynomial {
     /// is F_n times 15 rows, whose structural zeros are skipped; the factors 1/2 of G are
     /// applied to the sums (exact scalings).
     pub fn new<const N: usize>(p: &SMatrix<f64, N, N>, f: &ErrorDynamics<N>, q: &SVector<f64, N>) -> Self {
+        #[cfg(target_arch = "x86_64")]
+        if crate::filter::simd::has_avx2() {
+            /// The kernel compiled for AVX2.
+            #[target_feature(enable = "avx2")]
+            fn avx2<const N: usize>(
+                p: &SMatrix<f64, N, N>,
+                f: &ErrorDynamics<N>,
+                q: &SVector<f64, N>,
+            ) -> SigmaPolynomial {
+                SigmaPolynomial::kernel(p, f, q)
+            }
+            // SAFETY: the CPU supports AVX2, checked just above.
+            return unsafe { avx2(p, f, q) };
+        }
+        Self::kernel(p, f, q)
+    }
+
+    /// [`SigmaPolynomial::new`], for the build `filter::simd` chooses.
+    #[inline(always)]
+    fn kernel<const N: usize>(p: &SMatrix<f64, N, N>, f: &ErrorDynamics<N>, q: &SVector<f64, N>) -> Self {
         let fc = &f.core;
         // The navigation rows of F, padded, and the columns of their nonzeros (bit k).
         let (mut f_n, mut nz) = ([[0.0; W]; NAV], [0u16; NAV]);

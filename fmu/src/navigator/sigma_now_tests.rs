@@ -174,6 +174,10 @@ fn coefficients_are_the_dense_expansion_of_the_polynomial() {
     for f in [f, constant_accel_bias, scrambled] {
         let (want, scale) = dense_expansion(&p, &f, &q);
         let got = SigmaPolynomial::new(&p, &f, &q);
+        // The AVX2 build `new` chose (on a CPU with it) gives the baseline build's bits.
+        let baseline = SigmaPolynomial::kernel(&p, &f, &q);
+        let bits = |s: &SigmaPolynomial| s.coef.map(|c| c.map(f64::to_bits));
+        assert_eq!(bits(&got), bits(&baseline), "AVX2 and baseline builds differ");
         let mut worst: f64 = 0.0;
         for (c, &(i, j)) in got.coef.iter().zip(&ENTRIES) {
             for m in 0..=DEGREE {
