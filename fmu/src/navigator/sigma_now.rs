@@ -108,34 +108,31 @@ impl SigmaPolynomial {
         let nav_mask = (1u16 << NAV) - 1;
         // Y = F_n P, 2 G_n = F_n[:, nav] F_n + F_n[:, bias] diag(F_bias) and
         // H = 2 G_n P = F_n[:, nav] Y + F_n[:, bias] diag(F_bias) P[bias, :].
-        // (Built row by row in place: no zeroed arrays to overwrite.)
-        let y: [Row; NAV] = std::array::from_fn(|i| {
-            let mut acc = [0.0; W];
+        // (Plain loops, not `array::from_fn`, which the AVX2 build does not inline.)
+        let mut y = [[0.0; W]; NAV];
+        for (i, acc) in y.iter_mut().enumerate() {
             for k in ones(nz[i]) {
-                axpy(&mut acc, f_n[i][k], pc[k]);
+                axpy(acc, f_n[i][k], pc[k]);
             }
-            acc
-        });
-        let g2: [Row; NAV] = std::array::from_fn(|i| {
-            let mut acc = [0.0; W];
+        }
+        let mut g2 = [[0.0; W]; NAV];
+        for (i, acc) in g2.iter_mut().enumerate() {
             for k in ones(nz[i] & nav_mask) {
-                axpy(&mut acc, f_n[i][k], &f_n[k]);
+                axpy(acc, f_n[i][k], &f_n[k]);
             }
             for (k, fb) in (NAV..CORE).zip(&f_bias) {
                 acc[k] += f_n[i][k] * fb;
             }
-            acc
-        });
-        let h: [Row; NAV] = std::array::from_fn(|i| {
-            let mut acc = [0.0; W];
+        }
+        let mut h = [[0.0; W]; NAV];
+        for (i, acc) in h.iter_mut().enumerate() {
             for k in ones(nz[i] & nav_mask) {
-                axpy(&mut acc, f_n[i][k], &y[k]);
+                axpy(acc, f_n[i][k], &y[k]);
             }
             for k in ones((nz[i] >> NAV) & gm) {
-                axpy(&mut acc, f_n[i][NAV + k] * f_bias[k], pc[NAV + k]);
+                axpy(acc, f_n[i][NAV + k] * f_bias[k], pc[NAV + k]);
             }
-            acc
-        });
+        }
         let mut coef = [[0.0; DEGREE + 1]; ENTRIES.len()];
         for (c, &(i, j)) in coef.iter_mut().zip(&ENTRIES) {
             let (fi, fj, gi, gj, hi, hj) = (&f_n[i], &f_n[j], &g2[i], &g2[j], &h[i], &h[j]);
