@@ -2,7 +2,8 @@
 //! in F's block structure: the navigation rows of the INS block to second order,
 //! I + F T + (F T)^2 / 2, the sensor-bias rows and the Gauss-Markov tail (diagonal plus one
 //! coupling) exactly. Phi is block diagonal (no tail state drives an INS error) and its bias
-//! rows are diagonal, so P -> Phi P Phi^T costs 2 x 9 x 15 x N instead of 2 N^3.
+//! rows are diagonal, so P -> Phi P Phi^T costs 9 x 15 multiply-adds per column of P and
+//! about six columns' worth more for the symmetric 9 x 9 navigation block, instead of 2 N^3.
 
 use super::dynamics::ErrorDynamics;
 use super::layout::{BA, CORE};
