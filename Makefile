@@ -3,6 +3,7 @@
 #   make test   every test (Rust and Python) and the linters
 #   make fmu    target/fmu/gpsins.fmu
 #   make bench  benchmarks
+#   make bench-instructions  instructions per step under callgrind (needs valgrind)
 #   make cosim  the system co-simulation: aircraft/sensor/guidance FMUs, SSP, GpsIns in the loop
 #   make mutants  mutation testing of the navigation core (slow, see README)
 
@@ -13,7 +14,7 @@ STAGE := target/fmu/staging
 FMU := target/fmu/gpsins.fmu
 export PATH := $(HOME)/.cargo/bin:$(PATH)
 
-.PHONY: all venv fmu demo cosim test test-rust test-python lint bench clean mutants
+.PHONY: all venv fmu demo cosim test test-rust test-python lint bench bench-instructions clean mutants
 
 all: fmu
 
@@ -60,6 +61,11 @@ bench: venv fmu
 	GPSINS_SO=$(CURDIR)/$(STAGE)/binaries/linux64/gpsins.so cargo bench -p fmu-tests --bench fmi2_step
 	GPSINS_SO=$(CURDIR)/$(STAGE)/binaries/linux64/gpsins.so cargo bench -p fmu-tests --bench master_pattern
 	$(PY) -m harness bench --fmu $(FMU)
+
+# Instructions per step of the master's pattern under callgrind (needs valgrind), GpsIns against
+# the yardstick: the speed figures the machine's noise does not move.
+bench-instructions: fmu
+	python3 tests/benches/instructions.py
 
 clean:
 	rm -rf target report .cache

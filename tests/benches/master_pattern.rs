@@ -8,7 +8,9 @@
 //! per-run ratios, and of the epoch steps of each mode.
 //!
 //! `make fmu && cargo bench -p fmu-tests --bench master_pattern` (`MASTER_RUNS=21` for more
-//! runs, `MASTER_CASE=tight` for one row, `GPSINS_SO=...` for another build).
+//! runs, `MASTER_CASE=tight` for one row, `GPSINS_SO=...` for another build,
+//! `MASTER_ALONE=gpsins|yardstick` to fly one library once per row, for
+//! `tests/benches/instructions.py`, which counts instructions per step with callgrind).
 
 #![allow(missing_docs)]
 
@@ -222,11 +224,20 @@ fn main() {
     );
     // MASTER_CASE=<substring> runs only the matching rows (for a profiler).
     let only = std::env::var("MASTER_CASE").unwrap_or_default();
+    // MASTER_ALONE=gpsins|yardstick flies that library alone, once per row.
+    let alone = std::env::var("MASTER_ALONE").ok().filter(|w| w == "gpsins" || w == "yardstick");
     for case in CASES.iter().filter(|c| c.name.contains(only.as_str())) {
         let epochs: Vec<EpochInputs> = (0..FLIGHT_S).map(|k| epoch_inputs(&gpsins, case.gnss, k)).collect();
         let (mut ratio, mut g_step, mut y_step, mut g_epoch, mut y_epoch) =
             (vec![], vec![], vec![], vec![], vec![]);
         let mut ends = None;
+        if let Some(which) = alone.as_deref() {
+            // One library alone, once (for an instruction counter such as callgrind).
+            let fmu = if which == "yardstick" { &yardstick } else { &gpsins };
+            let f = fly(fmu, case, &epochs, &out_vr);
+            println!("{:<24} {which}: {:.3} us per step", case.name, us(f.per_step));
+            continue;
+        }
         for _ in 0..runs {
             let y = fly(&yardstick, case, &epochs, &out_vr);
             let g = fly(&gpsins, case, &epochs, &out_vr);
