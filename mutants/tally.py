@@ -1,10 +1,12 @@
 """Per-file tally of a cargo-mutants run, with the survivors listed in mutants/equivalent.md
 counted apart: `python3 mutants/tally.py mutants.out [more.out ...]` prints a Markdown table.
+Each argument is a cargo-mutants output directory or an outcomes file written by `--save`.
 
 A later run of the same mutant (e.g. `--re` after new tests) replaces the earlier outcome;
 mutants are identified by their cargo-mutants name. `--whole FILE` (repeatable) says a later
 run covered FILE entirely (after its code changed, so the names moved): its earlier outcomes
-are dropped.
+are dropped. `--save FILE` writes the merged outcomes (name, file, result) to FILE, a record
+that later tallies can start from (cargo-mutants' output directories are not kept).
 """
 
 import json
@@ -32,7 +34,8 @@ def outcomes(dirs: list[str], whole: set[str]) -> dict[str, tuple[str, str]]:
     out = {}
     for d in dirs:
         run = {}
-        for o in json.loads((Path(d) / "outcomes.json").read_text())["outcomes"]:
+        path = Path(d) / "outcomes.json" if Path(d).is_dir() else Path(d)
+        for o in json.loads(path.read_text())["outcomes"]:
             m = o["scenario"]
             if not isinstance(m, dict) or "Mutant" not in m:
                 continue  # the baseline
@@ -47,12 +50,19 @@ def main() -> None:
     """Print the table for the output directories named on the command line."""
     equivalent = equivalent_names()
     per_file: dict[str, Counter] = defaultdict(Counter)
-    args, whole = sys.argv[1:], set()
+    args, whole, save = sys.argv[1:], set(), None
     while "--whole" in args:
         i = args.index("--whole")
         whole.add(args[i + 1])
         del args[i : i + 2]
-    for name, (file, summary) in outcomes(args, whole).items():
+    if "--save" in args:
+        i = args.index("--save")
+        save = Path(args[i + 1])
+        del args[i : i + 2]
+    merged = outcomes(args, whole)
+    if save:
+        save.write_text(record(merged))
+    for name, (file, summary) in merged.items():
         kind = {
             "CaughtMutant": "caught",
             "MissedMutant": "missed",
@@ -70,6 +80,15 @@ def main() -> None:
         total.update(per_file[file])
         print(row(f"`{file.removeprefix('fmu/src/')}`", per_file[file], cols))
     print(row("**all**", total, cols))
+
+
+def record(merged: dict[str, tuple[str, str]]) -> str:
+    """The merged outcomes in the shape of cargo-mutants' outcomes.json, one mutant per line."""
+    lines = [
+        json.dumps({"scenario": {"Mutant": {"name": n, "file": f}}, "summary": s})
+        for n, (f, s) in sorted(merged.items())
+    ]
+    return '{"outcomes": [\n' + ",\n".join(lines) + "\n]}\n"
 
 
 def row(label: str, c: Counter, cols: list[str]) -> str:
