@@ -89,10 +89,11 @@ def main(argv: list[str] | None = None) -> int:
 
     mc_cli.add_parser(sub)
     mc_gate.add_parser(sub)
-    from harness import bench
+    from harness import bench, compare
     from harness.hil import cli as hil_cli
 
     bench.add_parser(sub)
+    compare.add_parser(sub)
     hil_cli.add_parser(sub)
     from harness.system import cosim_cli
 
