@@ -247,8 +247,7 @@ struct Track {
 
 impl Track {
     fn new(mode: Mode, sats: usize) -> Track {
-        let aiding =
-            |k: usize| Aiding { raw: Some(Box::new(scene::epoch(k as f64, sats))), ..Default::default() };
+        let aiding = |k: usize| Aiding { raw: Some(scene::epoch(k as f64, sats)), ..Default::default() };
         let mut nav = Navigator::new(scene::config(mode)).expect("valid configuration");
         let (imu, none) = (scene::imu(), Aiding::default());
         for k in 0..WARMUP_S {

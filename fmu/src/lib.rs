@@ -13,6 +13,12 @@ pub mod ins;
 pub mod measure;
 pub mod navigator;
 
+#[cfg(test)]
+mod alloc_count;
+#[cfg(test)]
+#[global_allocator]
+static ALLOCATOR: alloc_count::Counting = alloc_count::Counting;
+
 // The API tests (fmu/tests/api) name the crate `gpsins`, as a user does.
 #[cfg(test)]
 extern crate self as gpsins;

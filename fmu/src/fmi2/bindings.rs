@@ -138,9 +138,15 @@ pub fn aiding(v: &Values, last: &mut Counters) -> Aiding {
         v_ned: vec3(v, vr!("gps_vn")),
         sd: [v[vr!("gps_sd_h")], v[vr!("gps_sd_alt")], v[vr!("gps_sd_vel")]],
     });
-    let raw = (v[vr!("gnss_epoch")] != last.gnss_epoch).then(|| Box::new(raw_epoch(v)));
+    // The raw epoch (about 1 kB) is written into the aiding only at an epoch: built apart
+    // as an `Option` and moved in, it would be copied whole at every step.
+    let epoch = v[vr!("gnss_epoch")] != last.gnss_epoch;
+    let mut aiding = Aiding { zupt: v[vr!("zupt")] != 0.0, pvt, raw: None };
+    if epoch {
+        aiding.raw = Some(raw_epoch(v));
+    }
     *last = Counters::from_values(v);
-    Aiding { zupt: v[vr!("zupt")] != 0.0, pvt, raw }
+    aiding
 }
 
 /// The raw channels of the inputs.
@@ -255,5 +261,30 @@ mod tests {
         let e = config(&v).unwrap_err();
         assert_eq!(e.name, "mode");
         assert!(e.to_string().contains("[0, 3]"));
+    }
+
+    /// Reading the aiding at a step, an epoch's twelve channels and a fix included, allocates
+    /// nothing (the raw epoch lives in the aiding itself; see `no_allocation` for the step).
+    #[test]
+    fn the_aiding_of_an_epoch_is_read_without_allocating() {
+        let mut v: Values = [0.0; N_VARIABLES];
+        for (i, var) in VARIABLES.iter().enumerate() {
+            v[i] = var.start.unwrap_or(0.0);
+        }
+        let mut last = Counters::from_values(&v);
+        for k in 0..CHANNELS {
+            v[channel_vr(k, 0)] = 1.0;
+            v[channel_vr(k, 1)] = (k + 1) as f64;
+            v[channel_vr(k, 2)] = 2.2e7 + k as f64;
+        }
+        v[vr!("gnss_epoch")] += 1.0;
+        v[vr!("gps_fix")] += 1.0;
+        let mut aiding = Aiding::default();
+        let n = crate::alloc_count::allocations_in(|| aiding = super::aiding(&v, &mut last));
+        assert_eq!(n, 0);
+        let raw = aiding.raw.expect("a new epoch");
+        assert_eq!(raw.channels.iter().flatten().count(), CHANNELS);
+        assert_eq!(raw.channels[3].expect("valid").pr, 2.2e7 + 3.0);
+        assert!(aiding.pvt.is_some());
     }
 }

@@ -142,7 +142,8 @@ impl Navigator {
         }
         let now = self.time;
         self.timing.record(now, &self.ins.state, imu.dt);
-        let (mut due, at) = self.timing.due(aiding, now, imu.dt);
+        let mut due = self.timing.due(aiding, now, imu.dt);
+        let at = self.timing.measured_at(now);
         self.timing.compensate_velocity(&mut due, at.unwrap_or(now), &self.ins.state);
         self.meas_state = at.and_then(|t| self.timing.state_at(t));
         self.aid(&due, &mut report);

@@ -43,15 +43,14 @@ impl PvtFix {
 }
 
 /// Aiding valid at the start of a step.
-#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Aiding {
     /// The vehicle is known to be at rest.
     pub zupt: bool,
     /// A new external PVT fix.
     pub pvt: Option<PvtFix>,
-    /// A new epoch of raw measurements, boxed: an epoch is about 1 kB, and the aiding of a step
-    /// without one is built, passed and moved at every step.
-    pub raw: Option<Box<RawEpoch>>,
+    /// A new epoch of raw measurements.
+    pub raw: Option<RawEpoch>,
 }
 
 #[cfg(test)]

@@ -257,7 +257,7 @@ mod tests {
         (c.sensors.pr_sd, c.sensors.pr_bias_sd) = (1.0, 2.0);
         let mut nav = Navigator::new(c).unwrap();
         let epoch = scene::epoch(0.0, 8);
-        let aiding = Aiding { raw: Some(Box::new(epoch)), ..Default::default() };
+        let aiding = Aiding { raw: Some(epoch), ..Default::default() };
         let seen = nav.gnss_while_aligning(&aiding, &mut StepReport::default()).expect("a fix");
         let f = solve(&epoch, Vector3::zeros(), c.elevation_mask, &nav.range_model()).unwrap();
         for i in 0..3 {

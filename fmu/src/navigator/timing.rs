@@ -53,16 +53,22 @@ impl Timing {
         }
     }
 
-    /// The aiding to fuse at communication time `now`, given what the host set now, and the
-    /// communication time of the state it belongs to (`None`: the present one).
-    /// Without an IMU offset that is the host's aiding itself, borrowed.
-    pub fn due<'a>(&mut self, aiding: &'a Aiding, now: f64, dt: f64) -> (Cow<'a, Aiding>, Option<f64>) {
+    /// The communication time of the state that the aiding fused at `now` belongs to (`None`:
+    /// the present one).
+    pub fn measured_at(&self, now: f64) -> Option<f64> {
+        (self.offset < 0.0).then_some(now + self.offset)
+    }
+
+    /// The aiding to fuse at communication time `now`, given what the host set now. Without a
+    /// positive IMU offset that is the host's aiding itself, borrowed: an `Aiding` holds a whole
+    /// raw epoch (about 1 kB), not worth copying at every step (nor returned beside another
+    /// value, which makes the compiler copy it whole).
+    pub fn due<'a>(&mut self, aiding: &'a Aiding, now: f64, dt: f64) -> Cow<'a, Aiding> {
         if self.offset <= 0.0 {
-            let at = (self.offset < 0.0).then_some(now + self.offset);
-            return (Cow::Borrowed(aiding), at);
+            return Cow::Borrowed(aiding);
         }
         if aiding.pvt.is_some() || aiding.raw.is_some() {
-            let gnss = Aiding { zupt: false, ..aiding.clone() };
+            let gnss = Aiding { zupt: false, ..*aiding };
             self.queue.push_back((now + self.offset, gnss));
         }
         // Fused at the step whose start is nearest to the measurement's own time.
@@ -72,7 +78,7 @@ impl Timing {
             out.pvt = a.pvt.or(out.pvt);
             out.raw = a.raw.or(out.raw);
         }
-        (Cow::Owned(out), None)
+        Cow::Owned(out)
     }
 
     /// Apply a closed-loop correction `nav` (the estimated position, velocity and attitude
@@ -252,7 +258,7 @@ mod tests {
         for k in 0..8 {
             let set =
                 if k == 2 { Aiding { zupt: false, pvt: Some(pvt), raw: None } } else { Aiding::default() };
-            let (due, _) = t.due(&set, k as f64 * dt, dt);
+            let due = t.due(&set, k as f64 * dt, dt);
             if due.pvt.is_some() {
                 assert!(fused_at.is_none(), "fused once");
                 fused_at = Some(k);
@@ -270,13 +276,22 @@ mod tests {
         for k in 0..100 {
             let set =
                 if k == 10 { Aiding { zupt: false, pvt: Some(pvt), raw: None } } else { Aiding::default() };
-            let (due, at) = t.due(&set, k as f64 * dt, dt);
-            assert!(at.is_none());
+            let due = t.due(&set, k as f64 * dt, dt);
+            assert!(t.measured_at(k as f64 * dt).is_none());
             if due.pvt.is_some() {
                 assert!(fused_at.is_none(), "fused once");
                 fused_at = Some(k);
             }
         }
         assert_eq!(fused_at, Some(40));
+    }
+
+    /// A negative IMU offset fuses against the state of `now + offset`; none or a positive one
+    /// (the queue waits instead) against the present state.
+    #[test]
+    fn only_a_negative_offset_names_a_past_state() {
+        assert_eq!(Timing::new(-0.25, 0.0).measured_at(1.0), Some(0.75));
+        assert_eq!(Timing::new(0.0, 0.0).measured_at(1.0), None);
+        assert_eq!(Timing::new(0.25, 0.0).measured_at(1.0), None);
     }
 }

@@ -62,7 +62,7 @@ fn tight_recovers_from_a_receiver_clock_jump() {
         if k >= 20 {
             e.channels.iter_mut().flatten().for_each(|s| s.pr += JUMP);
         }
-        Aiding { raw: Some(Box::new(e)), ..Default::default() }
+        Aiding { raw: Some(e), ..Default::default() }
     });
     let fired: Vec<usize> =
         (0..run.len()).filter(|k| run[*k].1.iter().any(|e| e.contains("Pseudorange"))).collect();
@@ -89,7 +89,7 @@ fn tight_counts_the_satellites_fused_after_the_widening() {
                 s.prr += 30.0;
             });
         }
-        Aiding { raw: Some(Box::new(e)), ..Default::default() }
+        Aiding { raw: Some(e), ..Default::default() }
     });
     let fired = (0..run.len()).find(|k| !run[*k].1.is_empty()).expect("the watch fires");
     assert!(run[fired].1.iter().any(|e| e.contains("PseudorangeRate")), "{:?}", run[fired].1);

@@ -31,7 +31,7 @@ fn scenario() -> Navigator {
             e.channels[7] =
                 scene::epoch(k as f64, 9).channels[8].map(|s| gpsins::gnss::SatObs { prn: 9, ..s });
         }
-        nav.step(&imu, &Aiding { raw: Some(Box::new(e)), ..Default::default() });
+        nav.step(&imu, &Aiding { raw: Some(e), ..Default::default() });
         for _ in 1..STEPS_PER_EPOCH {
             nav.step(&imu, &none);
         }

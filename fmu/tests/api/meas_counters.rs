@@ -42,7 +42,7 @@ fn everything(k: usize) -> Aiding {
     if k == 5 {
         fix.pos.lat += 40.0 / 6.4e6;
     }
-    Aiding { raw: Some(Box::new(raw)), pvt: Some(fix), zupt: false }
+    Aiding { raw: Some(raw), pvt: Some(fix), zupt: false }
 }
 
 #[test]

@@ -12,5 +12,6 @@ mod golden_state;
 mod land_vehicle_aiding;
 mod meas_counters;
 mod navigator_seams;
+mod no_allocation;
 mod second_system;
 mod timing_and_motion;

@@ -45,7 +45,7 @@ fn both(k: usize) -> Aiding {
     let r = Radii::at(s.pos.lat);
     let pos = Geodetic::new(s.pos.lat + 15.0 / (r.meridian + s.pos.alt), s.pos.lon, s.pos.alt);
     Aiding {
-        raw: Some(Box::new(scene::epoch(k as f64, 8))),
+        raw: Some(scene::epoch(k as f64, 8)),
         pvt: Some(PvtFix { pos, v_ned: s.v_ned, sd: [0.0; 3] }),
         zupt: false,
     }
@@ -92,7 +92,7 @@ fn each_mode_fuses_its_own_aiding_only() {
     assert_eq!((offered.meas_accepted, offered.meas_rejected), (0, 0));
     assert!(offered.gnss.valid, "the GNSS-only solution is computed in every mode");
     // Mode 3: the external fix is not one of its measurements.
-    let raw = |k| Aiding { raw: Some(Box::new(scene::epoch(k as f64, 8))), ..Default::default() };
+    let raw = |k| Aiding { raw: Some(scene::epoch(k as f64, 8)), ..Default::default() };
     let tight = fly(scene::config(Mode::Tight), 20, scene::imu(), raw);
     let tight_both = fly(scene::config(Mode::Tight), 20, scene::imu(), both);
     assert_eq!(nav_outputs(&tight), nav_outputs(&tight_both));
@@ -115,7 +115,7 @@ fn a_mounted_imu_gives_the_body_solution() {
     let body = scene::imu();
     let sensor =
         ImuIncrement { dtheta: c_sb.transpose() * body.dtheta, dvel: c_sb.transpose() * body.dvel, dt: DT };
-    let raw = |k| Aiding { raw: Some(Box::new(scene::epoch(k as f64, 8))), ..Default::default() };
+    let raw = |k| Aiding { raw: Some(scene::epoch(k as f64, 8)), ..Default::default() };
     let reference = fly(scene::config(Mode::Loose), 20, body, raw);
     let mut c = scene::config(Mode::Loose);
     c.imu_mount = mount;

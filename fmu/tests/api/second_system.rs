@@ -42,7 +42,7 @@ fn fly(c: NavConfig, seconds: usize, raw: impl Fn(f64) -> RawEpoch) -> Vec<Solut
     let (imu, none) = (scene::imu(), Aiding::default());
     (0..seconds)
         .map(|k| {
-            nav.step(&imu, &Aiding { raw: Some(Box::new(raw(k as f64))), ..Default::default() });
+            nav.step(&imu, &Aiding { raw: Some(raw(k as f64)), ..Default::default() });
             for _ in 1..STEPS_PER_EPOCH {
                 nav.step(&imu, &none);
             }

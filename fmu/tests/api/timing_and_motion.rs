@@ -21,7 +21,7 @@ fn error_with(latency: f64, offset: f64, seconds: f64) -> f64 {
         // The IMU stream is the truth's own time; the epoch set at step k is the one of truth
         // time k DT + latency: the GNSS runs ahead of the late IMU.
         let raw = (k % STEPS_PER_EPOCH == 0).then(|| epoch((k + lag) as f64 * DT, 8));
-        nav.step(&imu(), &Aiding { zupt: false, pvt: None, raw: raw.map(Box::new) });
+        nav.step(&imu(), &Aiding { zupt: false, pvt: None, raw });
     }
     let s = nav.solution();
     let t = truth(steps as f64 * DT);
@@ -52,7 +52,7 @@ fn an_early_imu_is_matched_by_a_negative_offset() {
     let steps = 6000;
     for k in 0..steps {
         let raw = (k % STEPS_PER_EPOCH == 0 && k >= 30).then(|| epoch((k - 30) as f64 * DT, 8));
-        nav.step(&imu(), &Aiding { zupt: false, pvt: None, raw: raw.map(Box::new) });
+        nav.step(&imu(), &Aiding { zupt: false, pvt: None, raw });
     }
     let s = nav.solution();
     let t = truth(steps as f64 * DT);
@@ -75,7 +75,7 @@ fn in_motion_alignment_takes_heading_position_and_velocity_from_the_gnss() {
     for k in 0..4000 {
         // The first epoch comes after 5 s.
         let raw = (k % STEPS_PER_EPOCH == 0 && k >= 500).then(|| epoch(k as f64 * DT, 8));
-        let report = nav.step(&imu(), &Aiding { zupt: false, pvt: None, raw: raw.map(Box::new) });
+        let report = nav.step(&imu(), &Aiding { zupt: false, pvt: None, raw });
         let s = nav.solution();
         if handed_over.is_none() {
             if report.events.iter().any(|e| e.contains("aligned in motion")) {
@@ -113,7 +113,7 @@ fn early_imu_velocity_error() -> f64 {
     let mut worst: f64 = 0.0;
     for k in 30..3000 {
         let raw = (k % 10 == 0).then(|| epoch((k - 30) as f64 * DT, 8));
-        nav.step(&imu(), &Aiding { zupt: false, pvt: None, raw: raw.map(Box::new) });
+        nav.step(&imu(), &Aiding { zupt: false, pvt: None, raw });
         if k > 300 {
             worst = worst.max((nav.solution().v_ned - truth((k + 1) as f64 * DT).v_ned).norm());
         }
@@ -144,7 +144,7 @@ fn tight_in_motion_alignment_needs_no_initial_position() {
     let mut aligned_at = None;
     for k in 0..1500 {
         let raw = (k % STEPS_PER_EPOCH == 0 && k >= 500).then(|| epoch(k as f64 * DT, 8));
-        let report = nav.step(&imu(), &Aiding { zupt: false, pvt: None, raw: raw.map(Box::new) });
+        let report = nav.step(&imu(), &Aiding { zupt: false, pvt: None, raw });
         if report.events.iter().any(|e| e.contains("aligned in motion")) {
             aligned_at = Some(k);
         }
