@@ -113,9 +113,11 @@ def run_fmu(
     start_time: float = 0.0,
     progress: bool = False,
     label: str = "co-simulation",
+    logging: bool = False,
 ) -> CosimRun:
     """Run the FMU over every step of `inputs` with `params`; return the output histories
-    (`outputs`, default every output the FMU declares)."""
+    (`outputs`, default every output the FMU declares). With `logging` every category is
+    logged (the events: alignment, learned vehicle frame, ...), else warnings and errors."""
     inputs.check()
     if outputs is None:
         outputs = interface(fmu_path).outputs()
@@ -137,7 +139,18 @@ def run_fmu(
     )
     try:
         return _simulate(
-            slave, md, variables, params, inputs, outputs, start_time, logger, log, progress, label
+            slave,
+            md,
+            variables,
+            params,
+            inputs,
+            outputs,
+            start_time,
+            logger,
+            log,
+            progress,
+            label,
+            logging,
         )
     finally:
         if getattr(slave, "component", None):
@@ -153,13 +166,24 @@ def _check(status: int, what: str, log: list[tuple[int, str, str]]) -> None:
 
 
 def _simulate(
-    slave, md, variables, params, inputs, outputs, start_time, logger, log, progress, label
+    slave,
+    md,
+    variables,
+    params,
+    inputs,
+    outputs,
+    start_time,
+    logger,
+    log,
+    progress,
+    label,
+    logging=False,
 ) -> CosimRun:
     callbacks = fmi2.fmi2CallbackFunctions()
     callbacks.logger = fmi2.fmi2CallbackLoggerTYPE(logger)
     callbacks.allocateMemory = fmi2.fmi2CallbackAllocateMemoryTYPE(fmi2.calloc)
     callbacks.freeMemory = fmi2.fmi2CallbackFreeMemoryTYPE(fmi2.free)
-    slave.instantiate(loggingOn=False, callbacks=callbacks)
+    slave.instantiate(loggingOn=logging, callbacks=callbacks)
     dll, comp = slave.dll, slave.component
     _check(dll.fmi2SetupExperiment(comp, 0, 0.0, start_time, 0, 0.0), "fmi2SetupExperiment", log)
     _check(dll.fmi2EnterInitializationMode(comp), "fmi2EnterInitializationMode", log)

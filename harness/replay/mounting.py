@@ -82,3 +82,14 @@ def check_mounting(cfg: ReplayConfig, speed_min: float = 0.7) -> dict[str, dict[
             src.imu_gpst, src.imu.gyro @ c.T, src.imu.accel @ c.T, src.gnss, align_time, speed_min
         )
     return out
+
+
+def with_vehicle_frame(told_deg, pitch_deg: float, yaw_deg: float) -> tuple[float, float, float]:
+    """The `imu_mount_*` (roll, pitch, yaw deg) that puts the body on the vehicle frame the FMU
+    learned with `nhc=2` (its event "vehicle frame learned ...: pitch P yaw Y deg from the body")
+    while told `told_deg`: C_sv = (Rz(Y) Ry(P))^T C_sb. The roll about the vehicle's x axis is
+    not learned (the constraint does not see it), so it stays as told."""
+    c_sb = mount_matrix(*told_deg)
+    c_bv = Rotation.from_euler("ZY", [yaw_deg, pitch_deg], degrees=True).as_matrix()
+    yaw, pitch, roll = Rotation.from_matrix(c_bv.T @ c_sb).as_euler("ZYX", degrees=True)
+    return float(roll), float(pitch), float(yaw)

@@ -137,8 +137,17 @@ def run_replay(
     src, tl, outages, params, notes = prepare(cfg, fmu, outage_spec, seconds, outside, raw)
     wanted = interface(fmu).names(*OUTPUT_GROUPS, *(() if raw is None else RAW_OUTPUT_GROUPS))
     if runner == "fmpy":
-        run = run_fmu(fmu, params, tl.inputs, outputs=wanted, start_time=float(tl.inputs.times[0]))
+        run = run_fmu(
+            fmu,
+            params,
+            tl.inputs,
+            outputs=wanted,
+            start_time=float(tl.inputs.times[0]),
+            logging=True,
+        )
         t, outputs = run.t, run.outputs
+        # The navigator's events (alignment, learned vehicle frame, gate watch) for the report.
+        notes = notes + [f"FMU: {text}" for _, cat, text in run.log if cat == "logEvents"]
     elif runner == "hil":
         from harness.hil import replay as hil_replay
 

@@ -140,6 +140,7 @@ pub fn config(mode: Mode) -> NavConfig {
         gps_vel_latency: 0.0,
         zupt_auto: false,
         nhc_sd: None,
+        nhc_learn_frame: false,
         align_time: 60.0,
         sensors: sensors(),
         elevation_mask: 10f64.to_radians(),

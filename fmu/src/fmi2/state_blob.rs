@@ -16,8 +16,9 @@ const MAGIC: &[u8; 8] = b"GPSINSst";
 /// navigator split into phase, mechanization, aiding and channel parts, and the IMU mounting;
 /// 4: the filter carries the output sigmas' polynomial over the pending interval, the inertial-frame
 /// alignment window, the in-motion alignment, the GNSS timing queues; 5: the land-vehicle aiding;
-/// 6: a channel's system, the tight filter's inter-system bias state).
-pub const FORMAT_VERSION: u32 = 6;
+/// 6: a channel's system, the tight filter's inter-system bias state; 7: the learned vehicle
+/// frame and the time of the last GNSS aiding).
+pub const FORMAT_VERSION: u32 = 7;
 const VERSION_FIELD: usize = 16;
 const HEADER: usize = 8 + 4 + 38 + VERSION_FIELD + 8;
 

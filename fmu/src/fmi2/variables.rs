@@ -351,7 +351,13 @@ const SECTIONS: &[(Group, &[Variable])] = &[
         "how much older the receiver's velocity is than its position (fused at its own time)",
     ),
     Variable::param_int("zupt_auto", 0, 0, 1, "1: detect standstill from the IMU and the GNSS speed, fuse ZUPT/ZARU"),
-    Variable::param_int("nhc", 0, 0, 1, "1: land-vehicle constraint, zero lateral and vertical body velocity"),
+    Variable::param_int(
+        "nhc",
+        0,
+        0,
+        2,
+        "1: land-vehicle constraint, zero lateral and vertical body velocity; 2: the same in a vehicle frame learned from the aided velocity (an uncalibrated mounting's boresight)",
+    ),
     Variable::param("nhc_sd", "m/s", 0.1, POSITIVE, G, "1-sigma of the land-vehicle constraint"),
     Variable::param_plain("gate_sigma", 5.0, 0.0, 1000.0, "innovation gate in standard deviations, 0 = off")
         .tunable(),

@@ -4,7 +4,7 @@
 
 use super::aiding::{
     external_fix, fuse_nhc, fuse_watched, fuse_zupt, init_clock, raw_fix, BiasModel, LooseFix, TightEpoch,
-    LOOSE_FIX_SCALARS, SCALARS_PER_CHANNEL,
+    LEARN_MAX_HEADING_SD, LOOSE_FIX_SCALARS, SCALARS_PER_CHANNEL, ZUPT_INTERVAL,
 };
 use super::bank::Bank;
 use super::config::Mode;
@@ -14,7 +14,12 @@ use super::gate_watch::{ComponentSet, EPOCHS_BEFORE_RECOVERY};
 use super::inputs::{Aiding, PvtFix};
 use crate::earth::{geodetic_to_ecef, ned_to_ecef_matrix};
 use crate::gnss::{check_epoch, solve, Fix, RangeErrorModel, RawEpoch};
+use crate::measure::NavContext;
 use nalgebra::Vector3;
+
+/// The vehicle frame is learned only within this time (s) of a GNSS aiding: a missed epoch of a
+/// 1 Hz receiver, not a coast.
+const LEARN_AIDED_WITHIN: f64 = 1.5;
 
 /// Logged when the gate watch widens the covariance of the components `locked`.
 fn recovery_event(locked: &ComponentSet) -> String {
@@ -43,23 +48,61 @@ impl Navigator {
         } else {
             self.zupt.moving();
             if let Some(sd) = self.config.nhc_sd {
-                self.nhc_update(sd);
+                self.nhc_update(sd, report);
             }
         }
     }
 
-    /// The land-vehicle constraint, at the ZUPT rate while moving.
-    fn nhc_update(&mut self, sd: f64) {
+    /// [`Navigator::tally`] for a GNSS batch, which also dates the last GNSS aiding.
+    fn gnss_tally(&mut self, t: Tally) {
+        if t.accepted > 0 {
+            self.last_gnss = Some(self.time);
+        }
+        self.tally(t);
+    }
+
+    /// The land-vehicle constraint, at the ZUPT rate while moving; with `nhc` = 2 in the
+    /// vehicle frame, learned first.
+    fn nhc_update(&mut self, sd: f64, report: &mut StepReport) {
         if !self.nhc.due(self.time) {
             return;
         }
         let ctx = self.context();
+        let c_vb = if self.config.nhc_learn_frame {
+            self.learn_vehicle_frame(&ctx, report);
+            match self.vehicle.c_vb() {
+                Some(c) => Some(c),
+                None => return,
+            }
+        } else {
+            None
+        };
         let gate = self.config.gate_sigma;
         let fused = match &mut self.bank {
-            Bank::Loose(f) => fuse_nhc(f, &ctx, gate, sd),
-            Bank::Tight(f) => fuse_nhc(f, &ctx, gate, sd),
+            Bank::Loose(f) => fuse_nhc(f, &ctx, gate, sd, c_vb),
+            Bank::Tight(f) => fuse_nhc(f, &ctx, gate, sd, c_vb),
         };
         self.tally(fused.all);
+    }
+
+    /// Learn the vehicle frame from the velocity while GNSS aids the filter (an aiding within
+    /// the last ZUPT interval's span of a 1 Hz receiver) and the heading is known.
+    fn learn_vehicle_frame(&mut self, ctx: &NavContext, report: &mut StepReport) {
+        let aided = self.last_gnss.is_some_and(|t| self.time - t <= LEARN_AIDED_WITHIN);
+        let heading_sd = self.bank.sd().2[(2, 2)].max(0.0).sqrt();
+        if !(aided && heading_sd < LEARN_MAX_HEADING_SD) {
+            return;
+        }
+        let v_b = ctx.state.q_nb.inverse() * ctx.state.v_ned;
+        if self.vehicle.learn(&v_b, self.omega_ib_b.z, ZUPT_INTERVAL) {
+            let (pitch, yaw) = self.vehicle.angles().unwrap_or_default();
+            report.events.push(format!(
+                "vehicle frame learned over {:.0} m: pitch {:.2} yaw {:.2} deg from the body; land-vehicle constraint on",
+                self.vehicle.learned(),
+                pitch.to_degrees(),
+                yaw.to_degrees()
+            ));
+        }
     }
 
     /// INS antenna ECEF position, the starting point of the least-squares fix.
@@ -134,7 +177,7 @@ impl Navigator {
             }
             Bank::Tight(_) => unreachable!("loose coupling runs on the loose bank (Bank::new)"),
         };
-        self.tally(fused.all);
+        self.gnss_tally(fused.all);
         locked
     }
 
@@ -166,7 +209,7 @@ impl Navigator {
         };
         let (fused, locked) = fuse_watched(&batch, f, &ctx, gate, &mut self.gate_watch);
         self.sats_used = fused.used.count_ones() as i32;
-        self.tally(fused.all);
+        self.gnss_tally(fused.all);
         locked
     }
 

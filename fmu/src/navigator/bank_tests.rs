@@ -60,6 +60,7 @@ pub fn config(mode: Mode) -> NavConfig {
         gps_vel_latency: 0.0,
         zupt_auto: false,
         nhc_sd: None,
+        nhc_learn_frame: false,
         align_time: 60.0,
         sensors: s,
         elevation_mask: 0.17,

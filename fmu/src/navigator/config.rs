@@ -153,6 +153,9 @@ pub struct NavConfig {
     pub zupt_auto: bool,
     /// 1-sigma of the land-vehicle constraint (m/s), when it is fused.
     pub nhc_sd: Option<f64>,
+    /// Fuse that constraint in a vehicle frame learned from the aided velocity (`nhc` = 2),
+    /// not in the body frame.
+    pub nhc_learn_frame: bool,
     /// Sensor and initial-uncertainty model.
     pub sensors: SensorModel,
     /// Satellites below this elevation are not used (rad).

@@ -2,7 +2,7 @@
 //! (aligning or navigating), the aiding valid now, the closed-loop feedback, the mechanization
 //! and the covariance prediction.
 
-use super::aiding::{NhcSchedule, Source, ZuptSchedule};
+use super::aiding::{NhcSchedule, Source, VehicleFrame, ZuptSchedule};
 use super::bank::Bank;
 use super::channels::Channels;
 use super::config::{Alignment, ConfigError, Mode, NavConfig};
@@ -44,8 +44,12 @@ pub struct Navigator {
     pub(super) omega_ib_b: Vector3<f64>,
     pub(super) time: f64,
     pub(super) last_aided: Option<f64>,
+    /// When a GNSS batch (loose fix or raw epoch) last fused a scalar.
+    pub(super) last_gnss: Option<f64>,
     pub(super) zupt: ZuptSchedule,
     pub(super) nhc: NhcSchedule,
+    /// The vehicle frame the land-vehicle constraint is fused in, when learned (`nhc` = 2).
+    pub(super) vehicle: VehicleFrame,
     pub(super) standstill: Standstill,
     pub(super) fault: bool,
     pub(super) meas_accepted: i32,
@@ -88,8 +92,10 @@ impl Navigator {
             omega_ib_b: Vector3::zeros(),
             time: 0.0,
             last_aided: None,
+            last_gnss: None,
             zupt: ZuptSchedule::default(),
             nhc: NhcSchedule::default(),
+            vehicle: VehicleFrame::default(),
             standstill: Standstill::default(),
             fault: false,
             meas_accepted: 0,

@@ -45,7 +45,9 @@ impl Navigator {
             (None, None) => UNLEVELED_TILT_SD,
         };
         // A land vehicle follows its track (the constraint says so); anything else may not.
-        let sideslip = if self.config.nhc_sd.is_some() { SIDESLIP_SD } else { FREE_BODY_SIDESLIP_SD };
+        // With `nhc` = 2 the mounting's yaw is not known yet: the body need not follow the track.
+        let land_vehicle = self.config.nhc_sd.is_some() && !self.config.nhc_learn_frame;
+        let sideslip = if land_vehicle { SIDESLIP_SD } else { FREE_BODY_SIDESLIP_SD };
         let yaw = track_sd(&g.v_ned, g.vel_sd, sideslip);
         match &mut self.bank {
             Bank::Loose(f) => reset_pos_vel(f, &g.pos_sd, g.vel_sd),

@@ -139,3 +139,72 @@ fn a_zupt_while_moving_is_refused_and_counted() {
     assert!(s.meas_rejected >= 1, "{} refused", s.meas_rejected);
     assert_eq!(s.meas_accepted, 5 * s.meas_rejected, "{} accepted", s.meas_accepted);
 }
+
+/// `nhc` = 2 on the scene's straight flight at 50 m/s, GNSS fixes every second (loose
+/// coupling), the FMU told a mounting of `mount` while the samples are in the body axes, and
+/// started in the attitude of the body that mounting gives: the "learned" events, the
+/// constraint's scalars fused (2 at each 10 Hz update), and when the first was fused (s).
+fn learn_frame(
+    mount: gpsins::attitude::Euler,
+    yaw_sd_deg: f64,
+    gnss: bool,
+) -> (Vec<String>, i32, Option<f64>) {
+    use gpsins::attitude::{dcm_from_euler, euler_from_dcm};
+    let mut c = scene::config(Mode::Loose);
+    c.nhc_sd = Some(0.1);
+    c.nhc_learn_frame = true;
+    c.imu_mount = mount;
+    c.sensors.init_yaw_sd = yaw_sd_deg.to_radians();
+    let c_nb_true = dcm_from_euler(&scene::truth(0.0).euler());
+    c.init.euler = euler_from_dcm(&(c_nb_true * dcm_from_euler(&mount).transpose()));
+    let mut nav = Navigator::new(c).expect("valid configuration");
+    let (mut events, mut first_nhc) = (Vec::new(), None);
+    let mut gnss_scalars = 0;
+    for k in 0..1000 {
+        let t = k as f64 * scene::DT;
+        let aiding = if gnss && k % scene::STEPS_PER_EPOCH == 0 {
+            Aiding { raw: Some(scene::epoch(t, 8)), ..Default::default() }
+        } else {
+            Aiding::default()
+        };
+        let before = nav.solution().meas_accepted;
+        let r = nav.step(&scene::imu(), &aiding);
+        let fused = nav.solution().meas_accepted - before;
+        if aiding.raw.is_some() {
+            gnss_scalars += 6.min(fused);
+        }
+        if fused % 6 == 2 && first_nhc.is_none() {
+            first_nhc = Some(t);
+        }
+        events.extend(r.events.into_iter().filter(|e| e.contains("vehicle frame")));
+    }
+    (events, nav.solution().meas_accepted - gnss_scalars, first_nhc)
+}
+
+#[test]
+fn the_vehicle_frame_is_learned_from_the_aided_velocity_and_then_constrains() {
+    let mount = gpsins::attitude::Euler { roll: 0.0, pitch: 2f64.to_radians(), yaw: 3f64.to_radians() };
+    let (events, nhc_scalars, first) = learn_frame(mount, 0.5, true);
+    assert_eq!(events.len(), 1, "{events:?}");
+    // The samples are the body's, so the vehicle (the velocity) is where the told mounting
+    // turned the body from: pitch 2, yaw 3 deg; 200 m at 50 m/s is 4 s.
+    assert!(events[0].contains("pitch 2.00 yaw 3.00 deg"), "{}", events[0]);
+    assert!(events[0].contains("over 200 m"), "{}", events[0]);
+    let first = first.expect("the constraint is fused once learned");
+    assert!((3.9..=4.1).contains(&first), "first fused at {first} s");
+    // From then on, 2 scalars at 10 Hz to the end (10 s): about 60 updates.
+    assert!((115..=125).contains(&nhc_scalars), "{nhc_scalars} constraint scalars");
+}
+
+#[test]
+fn the_vehicle_frame_is_not_learned_without_gnss_or_with_an_unknown_heading() {
+    let mount = gpsins::attitude::Euler { roll: 0.0, pitch: 0.0, yaw: 3f64.to_radians() };
+    // No GNSS: nothing learned, nothing constrained (with `nhc` = 1 it would fuse 200).
+    assert_eq!(learn_frame(mount, 0.5, false), (vec![], 0, None));
+    // Straight flight leaves a 5 deg heading sigma where it is, above the 2 deg needed.
+    let (events, nhc_scalars, _) = learn_frame(mount, 5.0, true);
+    assert!(events.is_empty() && nhc_scalars == 0, "{events:?} {nhc_scalars}");
+    // Just below the limit it learns.
+    let (events, _, _) = learn_frame(mount, 1.9, true);
+    assert_eq!(events.len(), 1, "{events:?}");
+}

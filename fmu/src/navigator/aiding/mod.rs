@@ -8,6 +8,7 @@ mod loose_fix;
 mod nhc;
 mod raw_loose;
 mod raw_tight;
+mod vehicle_frame;
 mod zupt;
 
 pub use external_pvt::external_fix;
@@ -15,7 +16,8 @@ pub use loose_fix::{BiasModel, LooseFix, Source, LOOSE_FIX_SCALARS};
 pub use nhc::{fuse_nhc, NhcSchedule};
 pub use raw_loose::raw_fix;
 pub use raw_tight::{init_clock, TightEpoch, SCALARS_PER_CHANNEL};
-pub use zupt::{fuse_zupt, ZuptSchedule};
+pub use vehicle_frame::{VehicleFrame, LEARN_MAX_HEADING_SD};
+pub use zupt::{fuse_zupt, ZuptSchedule, ZUPT_INTERVAL};
 
 use super::filter::{Filter, Tally};
 use super::gate_watch::{ComponentSet, GateWatch, Watched};

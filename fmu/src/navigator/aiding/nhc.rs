@@ -5,6 +5,7 @@ use super::zupt::ZUPT_INTERVAL;
 use super::Fused;
 use crate::measure::{NavContext, NonHolonomic};
 use crate::navigator::filter::Filter;
+use nalgebra::Matrix3;
 
 /// When the constraint was last fused.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -23,9 +24,16 @@ impl NhcSchedule {
     }
 }
 
-/// Fuse the constraint with 1-sigma `sd` (m/s) through `gate`.
-pub fn fuse_nhc<const N: usize>(f: &mut Filter<N>, ctx: &NavContext, gate: f64, sd: f64) -> Fused {
-    let t = f.fuse(&NonHolonomic { sd }, ctx, gate);
+/// Fuse the constraint with 1-sigma `sd` (m/s) through `gate`, in the vehicle frame `c_vb`
+/// (from the body; `None`: the body frame).
+pub fn fuse_nhc<const N: usize>(
+    f: &mut Filter<N>,
+    ctx: &NavContext,
+    gate: f64,
+    sd: f64,
+    c_vb: Option<Matrix3<f64>>,
+) -> Fused {
+    let t = f.fuse(&NonHolonomic { sd, c_vb }, ctx, gate);
     Fused { all: t, ..Fused::default() }
 }
 
