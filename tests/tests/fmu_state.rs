@@ -250,10 +250,11 @@ fn truncated_corrupted_and_foreign_blobs_are_refused_with_a_clear_message() {
     let mut other = blob.clone();
     other[50..66].copy_from_slice(b"99.0.0\0\0\0\0\0\0\0\0\0\0");
     refused(&reseal(other), "another crate version", "another build");
-    // Another format version.
+    // Another format version (the next one, whatever this build's is).
     let mut other = blob.clone();
-    other[8..12].copy_from_slice(&7u32.to_le_bytes());
-    refused(&reseal(other), "format 7", "format");
+    let next = u32::from_le_bytes(blob[8..12].try_into().unwrap()) + 1;
+    other[8..12].copy_from_slice(&next.to_le_bytes());
+    refused(&reseal(other), &format!("format {next}"), "format");
     // A header that lies about the payload length.
     let mut other = blob.clone();
     let len = u64::from_le_bytes(other[HEADER - 8..HEADER].try_into().unwrap());

@@ -6,9 +6,10 @@
 //! is a 0.9 m/s lateral "velocity" the filter then forces onto its attitude. While GNSS aids the
 //! filter and its heading is known, the direction of the velocity in the body frame is the
 //! vehicle's x axis: its pitch and yaw relative to the body, averaged over the distance driven on
-//! straight stretches, are the boresight (the roll about that axis leaves both constrained
-//! components zero, so it does not matter). The constraint is fused only once the frame is
-//! learned from `LEARN_DISTANCE`, and the average keeps learning while aided.
+//! straight stretches (reversing counts, folded forward), are the boresight (the roll about that
+//! axis leaves both constrained components zero, so it does not matter). The constraint is fused
+//! only once the frame is learned from `LEARN_DISTANCE`, and the average keeps learning while
+//! aided.
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
@@ -34,17 +35,20 @@ pub struct VehicleFrame {
 }
 
 impl VehicleFrame {
-    /// Learn from the body-frame velocity `v_b` (m/s) held for `dt` s at body yaw rate
+    /// Learn from the body-frame velocity `v_b` (m/s) held for `dt` (> 0) s at body yaw rate
     /// `yaw_rate` (rad/s), when the filter is aided and its heading is known; true when this
-    /// sample completes the learning (the constraint may be fused from now on).
+    /// sample completes the learning (the constraint may be fused from now on). Each direction
+    /// weighs the distance it was driven.
     pub fn learn(&mut self, v_b: &Vector3<f64>, yaw_rate: f64, dt: f64) -> bool {
         let speed = v_b.norm();
-        if !(speed > LEARN_MIN_SPEED && yaw_rate.abs() < LEARN_MAX_TURN && dt > 0.0) {
+        if !(speed > LEARN_MIN_SPEED && yaw_rate.abs() < LEARN_MAX_TURN) {
             return false;
         }
         let was = self.is_learned();
         let d = speed * dt;
-        self.sum = self.sum * (-d / FORGET_DISTANCE).exp() + v_b * (d / speed);
+        // Reversing is driving along the same axis: the direction is folded forward.
+        let u = if v_b.x < 0.0 { -v_b / speed } else { v_b / speed };
+        self.sum = self.sum * (-d / FORGET_DISTANCE).exp() + u * d;
         self.learned += d;
         !was && self.is_learned()
     }
@@ -104,6 +108,18 @@ mod tests {
     }
 
     #[test]
+    fn reversing_is_driving_along_the_same_axis() {
+        let (pitch, yaw) = (0.05, -0.08);
+        let mut f = VehicleFrame::default();
+        for k in 0..400 {
+            let v = along(8.0, pitch, yaw);
+            f.learn(&if k % 4 == 0 { -v } else { v }, 0.0, 0.1);
+        }
+        let (p, y) = f.angles().expect("learned");
+        assert!((p - pitch).abs() < 1e-12 && (y - yaw).abs() < 1e-12, "{p} {y}");
+    }
+
+    #[test]
     fn nothing_is_used_before_the_learning_distance() {
         let mut f = VehicleFrame::default();
         for _ in 0..150 {
@@ -117,15 +133,35 @@ mod tests {
         let mut f = VehicleFrame::default();
         for _ in 0..1000 {
             f.learn(&along(2.9, 0.3, 0.3), 0.0, 0.1);
+            f.learn(&along(LEARN_MIN_SPEED, 0.3, 0.3), 0.0, 0.1);
             f.learn(&along(10.0, 0.3, 0.3), 0.06, 0.1);
             f.learn(&along(10.0, 0.3, 0.3), -0.06, 0.1);
-            f.learn(&along(10.0, 0.3, 0.3), 0.0, 0.0);
+            f.learn(&along(10.0, 0.3, 0.3), LEARN_MAX_TURN, 0.1);
         }
         assert_eq!(f.learned(), 0.0);
         // Just inside each limit it learns.
         f.learn(&along(3.1, 0.0, 0.0), 0.049, 0.1);
         f.learn(&along(3.1, 0.0, 0.0), -0.049, 0.1);
         assert!((f.learned() - 0.62).abs() < 1e-12, "{}", f.learned());
+    }
+
+    #[test]
+    fn each_direction_weighs_the_distance_driven() {
+        // 100 m along yaw 0.3 at 5 m/s, 300 m along yaw 0 at 15 m/s (same time steps), then
+        // 100 m along yaw 0 in steps three times as long: unit directions weighted 1 : 3 : 1.
+        let mut f = VehicleFrame::default();
+        for _ in 0..200 {
+            f.learn(&along(5.0, 0.0, 0.3), 0.0, 0.1);
+            f.learn(&along(15.0, 0.0, 0.0), 0.0, 0.1);
+        }
+        for _ in 0..20 {
+            f.learn(&along(5.0, 0.0, 0.0), 0.0, 1.0);
+        }
+        assert!((f.learned() - 500.0).abs() < 1e-9, "{}", f.learned());
+        // Fading over 500 of 2000 m moves the weights by a few per cent, not by factors.
+        let (_, y) = f.angles().expect("learned");
+        let plain = f64::atan2(0.3f64.sin(), 0.3f64.cos() + 4.0);
+        assert!((y - plain).abs() < 0.1 * plain, "{y} vs {plain}");
     }
 
     #[test]
