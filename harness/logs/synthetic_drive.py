@@ -7,10 +7,11 @@ at the GNSS antenna in its own sensor axes: `mount_deg` (roll, pitch, yaw in the
 convention of `imu_mount_*`, v_vehicle = C_sv v_s, C_sv = Rz(yaw) Ry(pitch) Rx(roll)) is the
 true orientation of the sensor relative to the car, including any boresight error.
 
-The samples are exact rates (specific force and inertial angular rate, with the Earth's rate,
-transport rate, Coriolis and WGS84 normal gravity) plus a MEMS-like error: a constant bias and
-white noise per axis, from a seed. The GNSS solution is RTKLIB `.pos`, 4 Hz, fixed (Q=1), with
-centimetre noise on the positions and 2 cm/s on the velocities. Written files:
+The samples are exact mean rates over their intervals (specific force and inertial angular
+rate, with the Earth's rate, transport rate, Coriolis and WGS84 normal gravity) plus a MEMS-like
+error: a constant bias and white noise per axis, from a seed. The GNSS solution is RTKLIB
+`.pos`, 4 Hz, fixed (Q=1), with centimetre noise on the positions and 2 cm/s on the velocities.
+Written files:
 `imu.csv` (ax, ay, az m/s^2, gx, gy, gz rad/s, GPST s), `gnss.pos`, `replay.toml`.
 """
 
@@ -84,7 +85,8 @@ def trajectory(dt: float = 1e-3):
 
 
 def ideal_imu(mount_deg=(0.0, 0.0, 0.0), dt: float = 1e-3):
-    """Exact specific force and inertial angular rate in the sensor axes at IMU_HZ."""
+    """Exact specific force and inertial angular rate in the sensor axes at IMU_HZ, each the
+    mean over the interval ending at its time (the first: the value at the start)."""
     t, lat, lon, h, vel, yaw, yaw_rate, a_ned = trajectory(dt)
     rm, rn = radii_of_curvature(lat)
     w_ie = earth_rate_ned(lat)
@@ -100,9 +102,15 @@ def ideal_imu(mount_deg=(0.0, 0.0, 0.0), dt: float = 1e-3):
     f_b = c_bn.apply(f_ned)
     w_b = c_bn.apply(w_ie + w_en) + np.stack([0 * yaw, 0 * yaw, yaw_rate], axis=-1)
     c_sv = Rotation.from_euler("ZYX", np.radians([mount_deg[2], mount_deg[1], mount_deg[0]]))
+    # A sample is the mean over the interval that ends at its time stamp (the replay's and the
+    # FMU's convention: "a sample describes the interval that ends at it").
     step = round(1.0 / (IMU_HZ * dt))
-    keep = slice(0, None, step)
-    return t[keep], c_sv.inv().apply(f_b[keep]), c_sv.inv().apply(w_b[keep])
+    means = []
+    for x in (f_b, w_b):
+        integral = np.concatenate([np.zeros((1, 3)), np.cumsum((x[1:] + x[:-1]) / 2 * dt, axis=0)])
+        m = (integral[step::step] - integral[:-step:step]) / (step * dt)
+        means.append(c_sv.inv().apply(np.vstack([x[:1], m])))
+    return t[::step], means[0], means[1]
 
 
 def write_drive(
@@ -192,4 +200,6 @@ init_pos_sd = 0.05
 init_vel_sd = 0.05
 init_att_sd = 2.0
 init_yaw_sd = 20.0
+gps_pos_bias_sd = 0.01
+gps_pos_bias_tau = 60.0
 """

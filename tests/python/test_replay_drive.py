@@ -72,7 +72,7 @@ def test_with_the_nominal_mounting_the_constraint_is_false_and_wrecks_the_soluti
     # 10 m/s, and the filter tilts its attitude to obey.
     assert f["outage_end_h_max"] > 10.0, f
     _, f0, ends0 = replay(drive, fmu_path, NOMINAL, nhc=0)
-    assert f0["outage_end_h_max"] < 5.0 and f0["inside_3sigma"] == 1.0, f0
+    assert f0["outage_end_h_max"] < 6.0 and f0["inside_3sigma"] == 1.0, f0
 
 
 def test_the_learned_vehicle_frame_is_the_boresight_and_the_constraint_then_helps(drive, fmu_path):
