@@ -197,6 +197,34 @@ fn the_vehicle_frame_is_learned_from_the_aided_velocity_and_then_constrains() {
 }
 
 #[test]
+fn fixes_the_gate_refuses_are_not_gnss_aiding_for_the_vehicle_frame() {
+    // Every satellite moved by 3 km and 30 m/s on each ECEF axis: the fix is that far off
+    // in position and velocity, and the gate refuses all six components. Four epochs, one
+    // short of the gate watch, at 0-3 s: the frame needs a fused fix within 1.5 s, so nothing
+    // is learned by 4.5 s though 225 m were driven.
+    let mut c = scene::config(Mode::Loose);
+    c.nhc_sd = Some(0.1);
+    c.nhc_learn_frame = true;
+    let mut nav = Navigator::new(c).expect("valid configuration");
+    let mut events = Vec::new();
+    for k in 0..450 {
+        let raw = (k % scene::STEPS_PER_EPOCH == 0 && k < 400).then(|| {
+            let mut e = scene::epoch(k as f64 * scene::DT, 8);
+            for sat in e.channels.iter_mut().flatten() {
+                sat.pos += Vector3::repeat(3000.0);
+                sat.vel += Vector3::repeat(30.0);
+            }
+            e
+        });
+        let r = nav.step(&scene::imu(), &Aiding { raw, ..Default::default() });
+        events.extend(r.events);
+    }
+    let s = nav.solution();
+    assert_eq!((s.meas_accepted, s.meas_rejected), (0, 24), "{events:?}");
+    assert!(!events.iter().any(|e| e.contains("vehicle frame")), "{events:?}");
+}
+
+#[test]
 fn the_vehicle_frame_is_not_learned_without_gnss_or_with_an_unknown_heading() {
     let mount = gpsins::attitude::Euler { roll: 0.0, pitch: 0.0, yaw: 3f64.to_radians() };
     // No GNSS: nothing learned, nothing constrained (with `nhc` = 1 it would fuse 200).

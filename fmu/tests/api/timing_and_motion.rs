@@ -102,6 +102,30 @@ fn in_motion_alignment_takes_heading_position_and_velocity_from_the_gnss() {
     assert!((end.lon - t.pos.lon).abs() * 6.378e6 * t.pos.lat.cos() < 1.0, "{}", end.lon - t.pos.lon);
 }
 
+/// The heading 1-sigma (deg) the in-motion alignment hands over with the constraint in mode
+/// `nhc` (0, 1 or 2), on the scene's flight with fixes every second from 5 s.
+fn handed_over_yaw_sd(nhc: i32) -> f64 {
+    let mut c = config(Mode::Loose);
+    c.align = Alignment::InMotion;
+    c.nhc_sd = (nhc >= 1).then_some(0.1);
+    c.nhc_learn_frame = nhc == 2;
+    let mut nav = Navigator::new(c).unwrap();
+    for k in 0..=500 {
+        let raw = (k % STEPS_PER_EPOCH == 0 && k >= 500).then(|| epoch(k as f64 * DT, 8));
+        nav.step(&imu(), &Aiding { zupt: false, pvt: None, raw });
+    }
+    nav.solution().att_sd.z.to_degrees()
+}
+
+#[test]
+fn a_learned_vehicle_frame_hands_over_the_free_body_heading_allowance() {
+    // nhc=1 says the body follows its track (1.5 deg); without the constraint, or with the
+    // frame still to be learned (nhc=2), it need not (20 deg).
+    let (none, fixed, learned) = (handed_over_yaw_sd(0), handed_over_yaw_sd(1), handed_over_yaw_sd(2));
+    assert!(fixed < 3.0, "nhc=1: {fixed} deg");
+    assert!(none > 15.0 && (learned - none).abs() < 1e-9, "nhc=0: {none}, nhc=2: {learned} deg");
+}
+
 /// Largest velocity error (m/s) from 3 s to 30 s of loose coupling at 10 Hz from an
 /// IMU stamped 0.3 s early (offset told), starting 1 m/s off in north velocity: the epochs'
 /// state history spans three corrections.

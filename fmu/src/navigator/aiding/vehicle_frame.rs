@@ -117,6 +117,16 @@ mod tests {
         }
         let (p, y) = f.angles().expect("learned");
         assert!((p - pitch).abs() < 1e-12 && (y - yaw).abs() < 1e-12, "{p} {y}");
+        // Forward along yaw 0.1 and backward along yaw -0.1 at the same speed and distance:
+        // folded, the two directions average to yaw 0 (unfolded they would cancel to +-90 deg).
+        let mut f = VehicleFrame::default();
+        for _ in 0..200 {
+            f.learn(&along(8.0, 0.0, 0.1), 0.0, 0.1);
+            f.learn(&-along(8.0, 0.0, -0.1), 0.0, 0.1);
+        }
+        // (the later sample of each pair weighs a fade of 0.4 ppm more: 2e-5 rad)
+        let (p, y) = f.angles().expect("learned");
+        assert!(p.abs() < 1e-12 && y.abs() < 1e-4, "{p} {y}");
     }
 
     #[test]
