@@ -70,10 +70,10 @@ impl Navigator {
         let ctx = self.context();
         let c_vb = if self.config.nhc_learn_frame {
             self.learn_vehicle_frame(&ctx, report);
-            match self.vehicle.c_vb() {
-                Some(c) => Some(c),
-                None => return,
-            }
+            let Some(c_vb) = self.vehicle.c_vb() else {
+                return; // not learned yet: not fused
+            };
+            Some(c_vb)
         } else {
             None
         };
@@ -85,8 +85,8 @@ impl Navigator {
         self.tally(fused.all);
     }
 
-    /// Learn the vehicle frame from the velocity while GNSS aids the filter (an aiding within
-    /// the last ZUPT interval's span of a 1 Hz receiver) and the heading is known.
+    /// Learn the vehicle frame from the velocity while GNSS aids the filter (a GNSS fix fused
+    /// within `LEARN_AIDED_WITHIN`) and the heading is known (`LEARN_MAX_HEADING_SD`).
     fn learn_vehicle_frame(&mut self, ctx: &NavContext, report: &mut StepReport) {
         let aided = self.last_gnss.is_some_and(|t| self.time - t <= LEARN_AIDED_WITHIN);
         let heading_sd = self.bank.sd().2[(2, 2)].max(0.0).sqrt();
