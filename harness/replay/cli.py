@@ -57,6 +57,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         help="only test the config's imu_mount_* against the data (rest, yaw rate, heading)",
     )
     p.add_argument(
+        "--learn-mounting",
+        action="store_true",
+        help="only replay the log with nhc=2 and print the imu_mount_* that put the body on the "
+        "vehicle frame the FMU learned (a land vehicle's boresight; roll stays as told)",
+    )
+    p.add_argument(
         "--raw",
         default=None,
         metavar="UBX|OBS",
@@ -107,6 +113,11 @@ def cmd_replay(args: argparse.Namespace) -> int:
             from harness.replay.mounting import check_mounting
 
             print(json.dumps(check_mounting(cfg), indent=1))
+            return 0
+        if args.learn_mounting:
+            from harness.replay.mounting import learn_mounting
+
+            print(json.dumps(learn_mounting(cfg, args.fmu), indent=1))
             return 0
         from harness.replay.outside import PARTS, missing_features
 

@@ -12,6 +12,8 @@ Three tests, each of which a wrong mounting fails:
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
@@ -93,3 +95,41 @@ def with_vehicle_frame(told_deg, pitch_deg: float, yaw_deg: float) -> tuple[floa
     c_bv = Rotation.from_euler("ZY", [yaw_deg, pitch_deg], degrees=True).as_matrix()
     yaw, pitch, roll = Rotation.from_matrix(c_bv.T @ c_sb).as_euler("ZYX", degrees=True)
     return float(roll), float(pitch), float(yaw)
+
+
+#: The FMU's event for a learned (first) or refined vehicle frame (`nhc=2`).
+FRAME_EVENT = re.compile(
+    r"t=(?P<t>[-\d.e+]+): vehicle frame (?:learned|refined) over (?P<d>[\d.]+) m: "
+    r"pitch (?P<pitch>-?[\d.]+) yaw (?P<yaw>-?[\d.]+) deg"
+)
+
+
+def learn_mounting(cfg: ReplayConfig, fmu) -> dict:
+    """Replay the whole log with `nhc=2` and no outages, and turn the FMU's last report of the
+    vehicle frame into `imu_mount_*` for the data set (`gpsins replay --learn-mounting`)."""
+    from dataclasses import replace
+
+    from harness.replay.run import run_replay
+
+    told = [float(cfg.parameters.get(n, 0.0)) for n in MOUNT]
+    run = run_replay(replace(cfg, parameters={**cfg.parameters, "nhc": 2}), fmu, "off")
+    found = [m for m in map(FRAME_EVENT.search, run.notes) if m]
+    if not found:
+        raise ValueError(
+            "no vehicle frame learned: the FMU needs 200 m of straight driving above 3 m/s "
+            "within 1.5 s of a fused GNSS fix, with its heading known to 2 deg"
+        )
+    last = found[-1]
+    pitch, yaw = float(last["pitch"]), float(last["yaw"])
+    mount = with_vehicle_frame(told, pitch, yaw)
+    return {
+        "told": dict(zip(MOUNT, told, strict=True)),
+        "vehicle_frame": {
+            "pitch_deg": pitch,
+            "yaw_deg": yaw,
+            "learned_over_m": float(last["d"]),
+            "at_s": float(last["t"]),
+            "reports": len(found),
+        },
+        "learned": {n: round(v, 3) for n, v in zip(MOUNT, mount, strict=True)},
+    }

@@ -12,7 +12,7 @@ from scipy.spatial.transform import Rotation
 
 from harness.logs.synthetic_drive import trajectory, write_drive
 from harness.replay.config import load_config
-from harness.replay.mounting import with_vehicle_frame
+from harness.replay.mounting import learn_mounting, with_vehicle_frame
 from harness.replay.run import run_replay
 from harness.replay.score import score
 
@@ -103,3 +103,23 @@ def test_a_learned_frame_composes_into_the_installed_mounting():
     x_again = _mount(again).inv().apply([1.0, 0.0, 0.0])
     np.testing.assert_allclose(x_again, x_installed, atol=1e-12)
     assert with_vehicle_frame((10.0, 20.0, 30.0), 0.0, 0.0) == pytest.approx((10.0, 20.0, 30.0))
+
+
+def test_learn_mounting_gives_the_installed_x_axis(drive, fmu_path):
+    out = learn_mounting(load_config(drive), fmu_path)
+    assert out["vehicle_frame"]["reports"] >= 2, out  # learned at 200 m, refined at 400 m
+    assert out["vehicle_frame"]["learned_over_m"] >= 400.0, out
+    learned = [out["learned"][f"imu_mount_{n}"] for n in ("roll", "pitch", "yaw")]
+    x_installed = _mount(INSTALLED).inv().apply([1.0, 0.0, 0.0])
+    x_learned = _mount(learned).inv().apply([1.0, 0.0, 0.0])
+    off = np.degrees(np.arccos(np.clip(x_installed @ x_learned, -1.0, 1.0)))
+    assert off < 0.5, (learned, off)
+
+
+def test_learn_mounting_says_why_when_nothing_is_learned(fmu_path):
+    # The walk never reaches 3 m/s: no frame, a clear error.
+    from pathlib import Path
+
+    walk = Path(__file__).resolve().parents[2] / "data" / "walk_0827"
+    with pytest.raises(ValueError, match="no vehicle frame learned.*200 m"):
+        learn_mounting(load_config(walk), fmu_path)

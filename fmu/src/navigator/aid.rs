@@ -94,10 +94,13 @@ impl Navigator {
             return;
         }
         let v_b = ctx.state.q_nb.inverse() * ctx.state.v_ned;
+        let first = !self.vehicle.is_learned();
         if self.vehicle.learn(&v_b, self.omega_ib_b.z, ZUPT_INTERVAL) {
             let (pitch, yaw) = self.vehicle.angles().unwrap_or_default();
+            let (what, then) =
+                if first { ("learned", "; land-vehicle constraint on") } else { ("refined", "") };
             report.events.push(format!(
-                "vehicle frame learned over {:.0} m: pitch {:.2} yaw {:.2} deg from the body; land-vehicle constraint on",
+                "vehicle frame {what} over {:.0} m: pitch {:.2} yaw {:.2} deg from the body{then}",
                 self.vehicle.learned(),
                 pitch.to_degrees(),
                 yaw.to_degrees()

@@ -185,7 +185,14 @@ fn learn_frame(
 fn the_vehicle_frame_is_learned_from_the_aided_velocity_and_then_constrains() {
     let mount = gpsins::attitude::Euler { roll: 0.0, pitch: 2f64.to_radians(), yaw: 3f64.to_radians() };
     let (events, nhc_scalars, first) = learn_frame(mount, 0.5, true);
-    assert_eq!(events.len(), 1, "{events:?}");
+    // Learned at 200 m, refined at 400 m (10 s at 50 m/s is 500 m).
+    assert_eq!(events.len(), 2, "{events:?}");
+    assert!(
+        events[1].starts_with("vehicle frame refined over 400 m: pitch 2.00 yaw 3.00 deg"),
+        "{}",
+        events[1]
+    );
+    assert!(!events[1].contains("constraint on"), "{}", events[1]);
     // The samples are the body's, so the vehicle (the velocity) is where the told mounting
     // turned the body from: pitch 2, yaw 3 deg; 200 m at 50 m/s is 4 s.
     assert!(events[0].contains("pitch 2.00 yaw 3.00 deg"), "{}", events[0]);
@@ -234,5 +241,5 @@ fn the_vehicle_frame_is_not_learned_without_gnss_or_with_an_unknown_heading() {
     assert!(events.is_empty() && nhc_scalars == 0, "{events:?} {nhc_scalars}");
     // Just below the limit it learns.
     let (events, _, _) = learn_frame(mount, 1.9, true);
-    assert_eq!(events.len(), 1, "{events:?}");
+    assert!(events[0].contains("vehicle frame learned"), "{events:?}");
 }

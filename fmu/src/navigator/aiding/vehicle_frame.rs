@@ -37,20 +37,21 @@ pub struct VehicleFrame {
 impl VehicleFrame {
     /// Learn from the body-frame velocity `v_b` (m/s) held for `dt` (> 0) s at body yaw rate
     /// `yaw_rate` (rad/s), when the filter is aided and its heading is known; true when this
-    /// sample completes the learning (the constraint may be fused from now on). Each direction
+    /// sample reaches `LEARN_DISTANCE` (the constraint may be fused from now on) or doubles the
+    /// distance learned since (400, 800, ... m): a milestone worth reporting. Each direction
     /// weighs the distance it was driven.
     pub fn learn(&mut self, v_b: &Vector3<f64>, yaw_rate: f64, dt: f64) -> bool {
         let speed = v_b.norm();
         if !(speed > LEARN_MIN_SPEED && yaw_rate.abs() < LEARN_MAX_TURN) {
             return false;
         }
-        let was = self.is_learned();
+        let was = milestone(self.learned);
         let d = speed * dt;
         // Reversing is driving along the same axis: the direction is folded forward.
         let u = if v_b.x < 0.0 { -v_b / speed } else { v_b / speed };
         self.sum = self.sum * (-d / FORGET_DISTANCE).exp() + u * d;
         self.learned += d;
-        !was && self.is_learned()
+        milestone(self.learned) != was
     }
 
     /// Learned from enough distance to be used.
@@ -82,6 +83,11 @@ impl VehicleFrame {
     }
 }
 
+/// How many times `LEARN_DISTANCE` has doubled by distance `d`: 0 from 200 m, 1 from 400 m, ...
+fn milestone(d: f64) -> Option<i32> {
+    (d >= LEARN_DISTANCE).then(|| (d / LEARN_DISTANCE).log2().floor() as i32)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -97,7 +103,7 @@ mod tests {
         let mut f = VehicleFrame::default();
         // 10 m/s for 0.1 s: 1 m a sample, learned at the 200th.
         let done: Vec<usize> = (0..300).filter(|_| f.learn(&along(10.0, pitch, yaw), 0.0, 0.1)).collect();
-        assert_eq!(done.len(), 1);
+        assert_eq!(done.len(), 1, "{done:?}");
         assert!((199..=200).contains(&done[0]), "learned at sample {}", done[0]);
         let (p, y) = f.angles().expect("learned");
         assert!((p - pitch).abs() < 1e-12 && (y - yaw).abs() < 1e-12, "{p} {y}");
@@ -127,6 +133,16 @@ mod tests {
         // (the later sample of each pair weighs a fade of 0.4 ppm more: 2e-5 rad)
         let (p, y) = f.angles().expect("learned");
         assert!(p.abs() < 1e-12 && y.abs() < 1e-4, "{p} {y}");
+    }
+
+    #[test]
+    fn milestones_at_the_learning_distance_and_each_doubling() {
+        let mut f = VehicleFrame::default();
+        // 1 m a sample: 200, 400, 800, 1600 m.
+        let at: Vec<usize> = (1..=2000).filter(|_| f.learn(&along(10.0, 0.0, 0.0), 0.0, 0.1)).collect();
+        assert_eq!(at, vec![200, 400, 800, 1600]);
+        assert_eq!((milestone(199.9), milestone(200.0), milestone(399.9)), (None, Some(0), Some(0)));
+        assert_eq!((milestone(400.0), milestone(3200.0)), (Some(1), Some(4)));
     }
 
     #[test]
