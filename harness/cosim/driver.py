@@ -127,10 +127,6 @@ def run_fmu(
         if name not in variables:
             raise KeyError(f"{fmu_path}: no variable named {name!r}")
     log: list[tuple[int, str, str]] = []
-
-    def logger(_env: object, _name: bytes, status: int, category: bytes, message: bytes) -> None:
-        log.append((status, category.decode(errors="replace"), message.decode(errors="replace")))
-
     slave = FMU2Slave(
         guid=md.guid,
         unzipDirectory=unzipdir,
@@ -139,18 +135,7 @@ def run_fmu(
     )
     try:
         return _simulate(
-            slave,
-            md,
-            variables,
-            params,
-            inputs,
-            outputs,
-            start_time,
-            logger,
-            log,
-            progress,
-            label,
-            logging,
+            slave, md, variables, params, inputs, outputs, start_time, log, progress, label, logging
         )
     finally:
         if getattr(slave, "component", None):
@@ -166,19 +151,11 @@ def _check(status: int, what: str, log: list[tuple[int, str, str]]) -> None:
 
 
 def _simulate(
-    slave,
-    md,
-    variables,
-    params,
-    inputs,
-    outputs,
-    start_time,
-    logger,
-    log,
-    progress,
-    label,
-    logging=False,
+    slave, md, variables, params, inputs, outputs, start_time, log, progress, label, logging
 ) -> CosimRun:
+    def logger(_env: object, _name: bytes, status: int, category: bytes, message: bytes) -> None:
+        log.append((status, category.decode(errors="replace"), message.decode(errors="replace")))
+
     callbacks = fmi2.fmi2CallbackFunctions()
     callbacks.logger = fmi2.fmi2CallbackLoggerTYPE(logger)
     callbacks.allocateMemory = fmi2.fmi2CallbackAllocateMemoryTYPE(fmi2.calloc)

@@ -96,9 +96,8 @@ def ideal_imu(mount_deg=(0.0, 0.0, 0.0), dt: float = 1e-3):
     g = np.zeros_like(vel)
     g[:, 2] = normal_gravity(lat, h)
     f_ned = a_ned + np.cross(2 * w_ie + w_en, vel) - g
-    c_bn = Rotation.from_euler(
-        "z", yaw[:, None]
-    ).inv()  # NED -> vehicle (level road, no roll or pitch)
+    # NED -> vehicle: a level road, no roll or pitch.
+    c_bn = Rotation.from_euler("z", yaw[:, None]).inv()
     f_b = c_bn.apply(f_ned)
     w_b = c_bn.apply(w_ie + w_en) + np.stack([0 * yaw, 0 * yaw, yaw_rate], axis=-1)
     c_sv = Rotation.from_euler("ZYX", np.radians([mount_deg[2], mount_deg[1], mount_deg[0]]))
@@ -130,8 +129,9 @@ def write_drive(
     w_s = w_s + gyro_bias * rng.standard_normal(3) + 3e-4 * rng.standard_normal(w_s.shape)
     rows = np.column_stack([f_s, w_s, START + t])
     np.savetxt(folder / "imu.csv", rows, fmt=["%.6f"] * 6 + ["%.3f"], delimiter=",")
-    tt, lat, lon, h, vel, *_ = trajectory()
-    k = np.arange(0, len(tt), round(1000 / GNSS_HZ))
+    dt = 1e-3
+    tt, lat, lon, h, vel, *_ = trajectory(dt)
+    k = np.arange(0, len(tt), round(1.0 / (GNSS_HZ * dt)))
     rm, rn = radii_of_curvature(lat[k])
     dn, de, du = 0.01 * rng.standard_normal((3, len(k)))
     dv = 0.02 * rng.standard_normal((len(k), 3))

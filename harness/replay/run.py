@@ -146,8 +146,13 @@ def run_replay(
             logging=True,
         )
         t, outputs = run.t, run.outputs
-        # The navigator's events (alignment, learned vehicle frame, gate watch) for the report.
-        notes = notes + [f"FMU: {text}" for _, cat, text in run.log if cat == "logEvents"]
+        # The navigator's events of the steps (alignment, learned vehicle frame, gate watch) for
+        # the report; not the instantiation's, which names a temporary folder.
+        notes = notes + [
+            f"FMU: {text}"
+            for _, cat, text in run.log
+            if cat == "logEvents" and text.startswith("t=")
+        ]
     elif runner == "hil":
         from harness.hil import replay as hil_replay
 

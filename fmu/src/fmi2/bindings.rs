@@ -80,6 +80,7 @@ pub fn config(v: &Values) -> Result<NavConfig, ConfigError> {
         isb_sd: get(v, vr!("gnss_isb_sd")),
         isb_noise: get(v, vr!("gnss_isb_noise")),
     };
+    let nhc = int_param(v, vr!("nhc"), "nhc", 0, 2)?;
     Ok(NavConfig {
         mode,
         imu_input,
@@ -96,8 +97,8 @@ pub fn config(v: &Values) -> Result<NavConfig, ConfigError> {
         imu_time_offset: get(v, vr!("imu_time_offset")),
         gps_vel_latency: get(v, vr!("gps_vel_latency")),
         zupt_auto: int_param(v, vr!("zupt_auto"), "zupt_auto", 0, 1)? == 1,
-        nhc_sd: (int_param(v, vr!("nhc"), "nhc", 0, 2)? >= 1).then(|| get(v, vr!("nhc_sd"))),
-        nhc_learn_frame: int_param(v, vr!("nhc"), "nhc", 0, 2)? == 2,
+        nhc_sd: (nhc >= 1).then(|| get(v, vr!("nhc_sd"))),
+        nhc_learn_frame: nhc == 2,
         sensors,
         elevation_mask: d(get(v, vr!("elevation_mask"))),
         lever_arm: vec3(v, vr!("lever_x")),

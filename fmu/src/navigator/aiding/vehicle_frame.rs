@@ -11,7 +11,8 @@
 //! only once the frame is learned from `LEARN_DISTANCE`, and the average keeps learning while
 //! aided.
 
-use nalgebra::{Matrix3, Rotation3, Vector3};
+use crate::attitude::{dcm_from_euler, Euler};
+use nalgebra::{Matrix3, Vector3};
 
 /// Slower than this (m/s) the velocity direction is too noisy to learn from.
 pub const LEARN_MIN_SPEED: f64 = 3.0;
@@ -67,14 +68,10 @@ impl VehicleFrame {
         })
     }
 
-    /// C_vb, the vehicle frame from the body frame (C_bv = Rz(yaw) Ry(pitch), no roll), once
-    /// learned.
+    /// C_vb, the vehicle frame from the body frame (C_bv = Rz(yaw) Ry(pitch), no roll: the
+    /// Z-Y-X convention of the mounting), once learned.
     pub fn c_vb(&self) -> Option<Matrix3<f64>> {
-        self.angles().map(|(pitch, yaw)| {
-            let c_bv = Rotation3::from_axis_angle(&Vector3::z_axis(), yaw)
-                * Rotation3::from_axis_angle(&Vector3::y_axis(), pitch);
-            c_bv.matrix().transpose()
-        })
+        self.angles().map(|(pitch, yaw)| dcm_from_euler(&Euler { roll: 0.0, pitch, yaw }).transpose())
     }
 
     /// Distance learned from (m).
