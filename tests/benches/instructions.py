@@ -9,6 +9,11 @@ step and their ratio. Needs valgrind (Debian `valgrind`).
     python3 tests/benches/instructions.py [--so PATH/binaries/linux64/gpsins.so] [mode ...]
 
 with modes among `free`, `loosely`, `tightly` (substrings of the benchmark's rows).
+
+Each ratio is held against a standing budget (`BUDGET`): the exit status is 1 when one is over
+it, so a change that slows the master's step shows. The budget is the figures of session 11's
+build plus about 3 %; issue 19's targets (1.5x / 2x / 3x, in time) are not met (README, Speed).
+Counts assume an x86-64 with AVX2 (the kernels `filter::simd` picks); without it they are higher.
 """
 
 import argparse
@@ -25,6 +30,8 @@ ROOT = Path(__file__).resolve().parents[2]
 PER_STEP_CALLS = ["fmi2SetReal", "fmi2SetInteger", "fmi2SetBoolean", "fmi2DoStep", "fmi2GetReal"]
 #: Steps of the benchmark's flight: 600 s at 100 Hz.
 STEPS = 60_000
+#: Largest instruction ratio to the yardstick accepted per mode (session 11: 2.22x, 3.44x, 4.52x).
+BUDGET = {"free": 2.30, "loosely": 3.55, "tightly": 4.65}
 
 
 def bench_binary() -> str:
@@ -98,11 +105,19 @@ def main() -> None:
         sys.exit(f"{a.so} not found: run `make fmu` first")
     binary = bench_binary()
     print(f"instructions per step (callgrind, {STEPS:,} steps; set, step, get of every output)")
-    print(f"{'mode':<10} {'GpsIns':>8} {'yardstick':>10} {'ratio':>7}")
+    print(f"{'mode':<10} {'GpsIns':>8} {'yardstick':>10} {'ratio':>7} {'budget':>7}")
+    over = []
     for mode in a.modes:
         g = count(binary, a.so, mode, "gpsins") / STEPS
         y = count(binary, a.so, mode, "yardstick") / STEPS
-        print(f"{mode:<10} {g:>8,.0f} {y:>10,.0f} {g / y:>6.2f}x")
+        budget = BUDGET.get(mode)
+        verdict = "" if budget is None else ("ok" if g / y <= budget else "OVER")
+        if verdict == "OVER":
+            over.append(mode)
+        shown = "" if budget is None else f"{budget:.2f}x"
+        print(f"{mode:<10} {g:>8,.0f} {y:>10,.0f} {g / y:>6.2f}x {shown:>7} {verdict}")
+    if over:
+        sys.exit(f"over the standing budget: {', '.join(over)}")
 
 
 if __name__ == "__main__":
