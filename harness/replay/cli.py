@@ -162,14 +162,14 @@ def estimate_offset(cfg) -> float:
     4 Hz receiver's rate, are not: check the estimate against what the log's clock says."""
     import numpy as np
 
-    from harness.replay.sources import load_sources
+    from harness.replay.sources import load_sources, receiver_velocity
     from harness.time_offset import imu_offset
 
     src = load_sources(cfg)
     t = src.imu_gpst
     dvel = src.imu.accel[:-1] * np.diff(t)[:, None]
     g = src.gnss
-    v_ned = np.column_stack([g.vel[:, 0], g.vel[:, 1], -g.vel[:, 2]])
+    v_ned = receiver_velocity(g, "--estimate-offset")
     # The receiver's velocities are `gps_vel_latency` older than its fixes' time tags.
     latency = float(cfg.parameters.get("gps_vel_latency", 0.0))
     return imu_offset(t, dvel, g.time - latency, v_ned)

@@ -9,8 +9,9 @@ documented line by line). Tables:
   it the time column is GPST in Unix-style seconds); `time_offset` (s added to the IMU's GPST);
   `max_gap` (s: a longer gap between samples is an error).
 - `[gnss]`: `file` (RTKLIB .pos), `quality` (the Q flags fed to the FMU), `sigmas` (feed each
-  fix's own sigmas as `gps_sd_h`, `gps_sd_alt`, `gps_sd_vel`). The FMU fuses `gps_vn/ve/vd` with
-  every fix, so the solution must carry velocities (a file without them is refused).
+  fix's own sigmas as `gps_sd_h`, `gps_sd_alt`, `gps_sd_vel`). A solution without velocities
+  is fed position-only (`gps_vel_valid` false): the FMU fuses the positions and takes the
+  in-motion alignment's track from their displacement.
 - `[reference]`: `file` (RTKLIB .pos) and `quality` (the Q flags trusted as truth).
 - `[outages]`: the default plan, `spec = "START:LENGTH:GAP"` (see `outages.py`).
 - `[fmu.parameters]`: FMU parameters by name, each checked against the FMU's own

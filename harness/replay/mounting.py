@@ -19,7 +19,7 @@ from scipy.spatial.transform import Rotation
 
 from harness.replay.config import ReplayConfig
 from harness.replay.outside import MOUNT, level, mount_matrix
-from harness.replay.sources import load_sources
+from harness.replay.sources import load_sources, receiver_velocity
 
 
 def _attitude(t, gyro, roll, pitch, rest) -> Rotation:
@@ -36,7 +36,7 @@ def _check(t, gyro, accel, g, align_time: float, speed_min: float) -> dict[str, 
     f_rest = accel[rest].mean(axis=0)
     roll, pitch = level(f_rest)
     att = _attitude(t, gyro, roll, pitch, rest)
-    vel = g.vel * [1.0, 1.0, -1.0]
+    vel = receiver_velocity(g, "--check-mounting")
     speed = np.hypot(vel[:, 0], vel[:, 1])
     moving = speed > speed_min
     course = np.arctan2(vel[:, 1], vel[:, 0])

@@ -22,6 +22,8 @@ from scipy.spatial.transform import Rotation
 
 from harness.cosim import StepInputs, run_fmu
 from harness.cosim.driver import FmuError
+from harness.replay.config import ConfigError
+from harness.replay.sources import receiver_velocity
 
 MOUNT = ("imu_mount_roll", "imu_mount_pitch", "imu_mount_yaw")
 PARTS = frozenset({"mount", "align"})
@@ -54,7 +56,7 @@ def stand_in(parts, params, values, variables, t, gyro, accel, gnss):
     done = []
     if "align" in parts and params.get("align") == 2:
         start = initial_state(
-            t, gyro @ c.T, accel @ c.T, gnss.time, gnss.vel * [1, 1, -1],
+            t, gyro @ c.T, accel @ c.T, gnss.time, receiver_velocity(gnss, "--outside align"),
             float(params.get("align_time", 1.0)), float(params.pop("align_speed", 0.5)),
         )  # fmt: skip
         j = int(np.argmin(abs(gnss.time - t[0])))
@@ -71,6 +73,9 @@ def stand_in(parts, params, values, variables, t, gyro, accel, gnss):
         gyro, accel = gyro @ c.T, accel @ c.T
         done.append("samples rotated to the body by the harness")
     dropped = sorted(n for n in list(params) + list(values) if n not in variables)
+    if "gps_vel_valid" in dropped:
+        # Without it the FMU would fuse the zeros fed for the missing velocities.
+        raise ConfigError("position-only fixes need an FMU with the gps_vel_valid input")
     for n in dropped:
         params.pop(n, None)
         values.pop(n, None)

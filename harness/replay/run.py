@@ -54,18 +54,23 @@ class Replay:
 def fix_values(src: Sources, sigmas: bool) -> dict[str, np.ndarray]:
     """FMU input name -> per-fix values from the fed GNSS solution.
 
-    The FMU fuses the velocity inputs with every fix (held at 0 they would be fused as a
-    standstill), so a solution without velocities is refused rather than fed without them.
+    A fix without a velocity (an RTKLIB solution written without "output velocity") is fed
+    position-only: `gps_vel_valid` false, its velocity inputs 0 (the FMU does not read them).
+    `gps_vel_valid` is fed only when a fix lacks a velocity, so a solution with velocities
+    still replays on an FMU without that input.
     """
     g = src.gnss
-    if np.isnan(g.vel).any():
-        raise ConfigError(f"{g.path}: no velocities (RTKLIB: output velocity); the FMU needs them")
+    has_vel = ~np.isnan(g.vel).any(axis=1)
+    vel = np.where(has_vel[:, None], g.vel, 0.0)
     values = {"gps_lat": g.lat, "gps_lon": g.lon, "gps_alt": g.height}
-    values.update(gps_vn=g.vel[:, 0], gps_ve=g.vel[:, 1], gps_vd=-g.vel[:, 2])
+    values.update(gps_vn=vel[:, 0], gps_ve=vel[:, 1], gps_vd=-vel[:, 2])
+    if not has_vel.all():
+        values["gps_vel_valid"] = has_vel
     if sigmas:
         values["gps_sd_h"] = np.sqrt(0.5 * (g.sd[:, 0] ** 2 + g.sd[:, 1] ** 2))
         values["gps_sd_alt"] = g.sd[:, 2]
-        values["gps_sd_vel"] = np.sqrt(np.mean(g.sd_vel**2, axis=1))
+        sd_vel = np.sqrt(np.mean(g.sd_vel**2, axis=1))
+        values["gps_sd_vel"] = np.where(np.isnan(sd_vel), 0.0, sd_vel)
     return values
 
 

@@ -8,7 +8,7 @@ import numpy as np
 
 from harness.logs import ImuLog, LogError, PosLog, read_imu_csv, read_pos, read_timetags
 from harness.logs.timetag import ClockFit, fit_clock, tagged_offsets
-from harness.replay.config import ReplayConfig
+from harness.replay.config import ConfigError, ReplayConfig
 
 
 @dataclass
@@ -30,6 +30,14 @@ class Sources:
     gnss: PosLog
     reference: PosLog
     notes: list[str] = field(default_factory=list)
+
+
+def receiver_velocity(g: PosLog, what: str) -> np.ndarray:
+    """The solution's NED velocities (m/s), or a `ConfigError` naming `what` needs them when
+    the solution has none (a position-only receiver; the FMU itself does without)."""
+    if np.isnan(g.vel).any():
+        raise ConfigError(f"{what} needs the receiver's velocities; {g.path.name} has none")
+    return g.vel * [1.0, 1.0, -1.0]
 
 
 def _gpst(cfg: ReplayConfig, imu: ImuLog, notes: list[str]) -> tuple[np.ndarray, ClockFit | None]:

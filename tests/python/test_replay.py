@@ -240,14 +240,19 @@ def test_outside_fallback_mount_convention_and_levelling():
     assert np.degrees([roll, pitch]) == pytest.approx([5.0, -3.0])
 
 
-def test_a_solution_without_velocities_is_refused(tmp_path, fmu_path):
+def test_a_solution_without_velocities_is_fed_position_only(tmp_path, fmu_path):
     cfg = dataset(tmp_path, T0 + 1 + 0.01 * np.arange(300), T0 + 1.25 + 0.25 * np.arange(8))
+    _, with_vel, *_ = prepare(cfg, fmu_path, "off")
+    assert "gps_vel_valid" not in with_vel.inputs.boolean, "fed only when a fix lacks a velocity"
     short = [
         " ".join(line.split()[:15]) + "\n" for line in cfg.gnss.file.read_text().splitlines()[2:]
     ]
     cfg.gnss.file.write_text(POS_HEAD + "".join(short))
-    with pytest.raises(ConfigError, match="gnss.pos: no velocities"):
-        prepare(cfg, fmu_path, "off")
+    _, timeline, *_ = prepare(cfg, fmu_path, "off")
+    valid = timeline.inputs.boolean["gps_vel_valid"][timeline.fix_step]
+    assert len(valid) == 8 and not valid.any()
+    for name in ("gps_vn", "gps_ve", "gps_vd"):
+        assert not timeline.inputs.real[name].any(), name
 
 
 @pytest.fixture(scope="module")

@@ -9,6 +9,7 @@ use crate::gnss::{RawEpoch, SatObs};
 use crate::ins::ImuIncrement;
 use crate::navigator::{
     Aiding, Alignment, ConfigError, ImuInput, InitialState, Mode, NavConfig, PvtFix, SensorModel, Solution,
+    Velocity,
 };
 use crate::vr;
 use nalgebra::Vector3;
@@ -139,6 +140,7 @@ pub fn aiding(v: &Values, last: &mut Counters) -> Aiding {
         pos: Geodetic::new(d(v[vr!("gps_lat")]), d(v[vr!("gps_lon")]), v[vr!("gps_alt")]),
         v_ned: vec3(v, vr!("gps_vn")),
         sd: [v[vr!("gps_sd_h")], v[vr!("gps_sd_alt")], v[vr!("gps_sd_vel")]],
+        velocity: if v[vr!("gps_vel_valid")] != 0.0 { Velocity::Measured } else { Velocity::Absent },
     });
     // The raw epoch (about 1 kB) is written into the aiding only at an epoch: built apart
     // as an `Option` and moved in, it would be copied whole at every step.
@@ -288,5 +290,21 @@ mod tests {
         assert_eq!(raw.channels.iter().flatten().count(), CHANNELS);
         assert_eq!(raw.channels[3].expect("valid").pr, 2.2e7 + 3.0);
         assert!(aiding.pvt.is_some());
+    }
+
+    /// `gps_vel_valid` starts true (a fix with a velocity, as before the input existed);
+    /// false makes the next fix position-only.
+    #[test]
+    fn gps_vel_valid_says_whether_a_fix_has_a_velocity() {
+        let mut v: Values = [0.0; N_VARIABLES];
+        for (i, var) in VARIABLES.iter().enumerate() {
+            v[i] = var.start.unwrap_or(0.0);
+        }
+        let mut last = Counters::from_values(&v);
+        v[vr!("gps_fix")] += 1.0;
+        assert_eq!(super::aiding(&v, &mut last).pvt.expect("a new fix").velocity, Velocity::Measured);
+        v[vr!("gps_fix")] += 1.0;
+        v[vr!("gps_vel_valid")] = 0.0;
+        assert_eq!(super::aiding(&v, &mut last).pvt.expect("a new fix").velocity, Velocity::Absent);
     }
 }

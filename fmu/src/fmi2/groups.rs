@@ -16,7 +16,8 @@ pub enum Group {
     ImuRates,
     /// The external receiver's PVT fix and its counter (loose coupling).
     ExternalPvt,
-    /// Per-epoch 1-sigma the receiver reports with its fix.
+    /// What the receiver reports of each fix besides it: its 1-sigma, and whether it carries a
+    /// velocity (`gps_vel_valid`).
     GnssSigmas,
     /// The raw-measurement epoch counter and the channels (tight coupling, GNSS-only fix).
     RawChannels,

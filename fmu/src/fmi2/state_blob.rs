@@ -18,7 +18,7 @@ const MAGIC: &[u8; 8] = b"GPSINSst";
 /// alignment window, the in-motion alignment, the GNSS timing queues; 5: the land-vehicle aiding;
 /// 6: a channel's system, the tight filter's inter-system bias state; 7: the learned vehicle
 /// frame and the time of the last GNSS aiding).
-pub const FORMAT_VERSION: u32 = 7;
+pub const FORMAT_VERSION: u32 = 8;
 const VERSION_FIELD: usize = 16;
 const HEADER: usize = 8 + 4 + 38 + VERSION_FIELD + 8;
 

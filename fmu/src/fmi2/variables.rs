@@ -163,6 +163,12 @@ impl Variable {
         v
     }
 
+    /// The same variable starting at true (a Boolean input whose default is on).
+    pub const fn starting_true(mut self) -> Self {
+        self.start = Some(1.0);
+        self
+    }
+
     /// A Real output.
     pub const fn output(name: &'static str, unit: &'static str, d: &'static str) -> Self {
         let mut v = Variable::new(name, VarType::Real, Causality::Output, Variability::Continuous);
@@ -540,6 +546,14 @@ const TAIL_SECTIONS: &[(Group, &[Variable])] = &[
     ]),
     (Group::Clock, &[
     Variable::output("nav_isb", "m", "estimated receiver Galileo-minus-GPS time offset (inter-system bias)"),
+    ]),
+    (Group::GnssSigmas, &[
+    Variable::input_bool(
+        "gps_vel_valid",
+        "the fix carries a velocity (gps_vn/ve/vd); false = position only (NMEA GGA, RTKLIB without velocity \
+         output): its velocity inputs are ignored and only its position is fused",
+    )
+    .starting_true(),
     ]),
 ];
 

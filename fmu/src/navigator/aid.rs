@@ -4,7 +4,7 @@
 
 use super::aiding::{
     external_fix, fuse_nhc, fuse_watched, fuse_zupt, init_clock, raw_fix, BiasModel, LooseFix, TightEpoch,
-    LEARN_MAX_HEADING_SD, LOOSE_FIX_SCALARS, SCALARS_PER_CHANNEL, ZUPT_INTERVAL,
+    LEARN_MAX_HEADING_SD, SCALARS_PER_CHANNEL, ZUPT_INTERVAL,
 };
 use super::bank::Bank;
 use super::config::Mode;
@@ -155,11 +155,13 @@ impl Navigator {
         if let Some(why) = pvt.problem() {
             report.refused.push(why);
             if loose {
-                self.tally(Tally { accepted: 0, rejected: LOOSE_FIX_SCALARS });
+                self.tally(Tally { accepted: 0, rejected: pvt.scalars() });
             }
             return;
         }
-        self.standstill.gnss_speed(self.time, pvt.v_ned.xy().norm());
+        if let Some(v) = pvt.any_velocity() {
+            self.standstill.gnss_speed(self.time, v.xy().norm());
+        }
         if loose {
             let (fix, model) = external_fix(pvt, &self.config.sensors);
             let locked = self.loose_update(&fix, &model);

@@ -2,13 +2,13 @@
 //! (aligning or navigating), the aiding valid now, the closed-loop feedback, the mechanization
 //! and the covariance prediction.
 
-use super::aiding::{NhcSchedule, Source, VehicleFrame, ZuptSchedule};
+use super::aiding::{NhcSchedule, PositionRate, Source, VehicleFrame, ZuptSchedule};
 use super::bank::Bank;
 use super::channels::Channels;
 use super::config::{Alignment, ConfigError, Mode, NavConfig};
 use super::filter::Tally;
 use super::gate_watch::GateWatch;
-use super::inputs::Aiding;
+use super::inputs::{Aiding, Velocity};
 use super::mechanize::{at_rest_increment, mechanize, ImuGuard, Mount, SensorBias};
 use super::phase::Phase;
 use super::solution::GnssOutput;
@@ -19,6 +19,7 @@ use crate::filter::nav_error::correct;
 use crate::ins::{ImuIncrement, NavState, Strapdown};
 use crate::measure::NavContext;
 use nalgebra::{Rotation3, Vector3};
+use std::borrow::Cow;
 
 /// What happened in one step, for the host's status and logging.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -64,6 +65,8 @@ pub struct Navigator {
     pub(super) timing: Timing,
     /// The state a measurement being fused belongs to, when not the present one.
     pub(super) meas_state: Option<NavState>,
+    /// The last position-only fix, for the next one's velocity.
+    pub(super) position_rate: PositionRate,
 }
 
 impl Navigator {
@@ -108,6 +111,7 @@ impl Navigator {
             gate_watch: GateWatch::default(),
             timing: Timing::new(config.imu_time_offset, config.gps_vel_latency),
             meas_state: None,
+            position_rate: PositionRate::default(),
         })
     }
 
@@ -138,6 +142,7 @@ impl Navigator {
     /// A non-finite or impossible IMU sample is refused: the last good sample, rescaled to this
     /// interval, is used instead so the state stays plausible, and the status shows a fault.
     pub fn step(&mut self, imu: &ImuIncrement, aiding: &Aiding) -> StepReport {
+        let aiding = &*self.with_position_rate(aiding);
         let mut report = StepReport::default();
         let ins = &self.ins;
         let inc = self.imu.checked(imu, || at_rest_increment(ins, imu.dt), &mut report.refused);
@@ -163,6 +168,17 @@ impl Navigator {
         }
         self.fault = !report.refused.is_empty();
         report
+    }
+
+    /// The aiding, with a valid position-only fix given the velocity since the previous one
+    /// (see [`PositionRate`]); borrowed as it is otherwise.
+    fn with_position_rate<'a>(&mut self, aiding: &'a Aiding) -> Cow<'a, Aiding> {
+        let mut out = Cow::Borrowed(aiding);
+        if aiding.pvt.is_some_and(|p| p.velocity != Velocity::Measured && p.problem().is_none()) {
+            let pvt = out.to_mut().pvt.as_mut().expect("checked just above");
+            self.position_rate.complete(pvt, self.time, self.config.sensors.gps_pos_sd);
+        }
+        out
     }
 
     /// Mechanize the bias-corrected sample and predict the filter over it.

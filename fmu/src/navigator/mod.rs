@@ -29,6 +29,6 @@ mod timing;
 
 pub use config::{Alignment, ConfigError, ImuInput, InitialState, Mode, NavConfig, SensorModel};
 pub use engine::{Navigator, StepReport};
-pub use inputs::{Aiding, PvtFix};
+pub use inputs::{Aiding, PvtFix, Velocity};
 pub use mechanize::{MAX_ANGULAR_RATE, MAX_SPECIFIC_FORCE};
 pub use solution::{GnssOutput, Solution, Status, COAST_AFTER, MEAS_ACCEPTED, MEAS_REJECTED};

@@ -123,6 +123,8 @@ impl Navigator {
         if let Some(pvt) = &aiding.pvt {
             match pvt.problem() {
                 Some(why) => report.refused.push(why),
+                // A position-only fix without a previous one has no velocity to align with.
+                None if pvt.any_velocity().is_none() => {}
                 None => {
                     let (fix, _) = external_fix(pvt, &self.config.sensors);
                     let b = self.config.sensors.gps_pos_bias_sd;
@@ -190,7 +192,7 @@ mod tests {
     /// north at `speed`.
     fn still_with_fix(nav: &Navigator, speed: f64) -> (ImuIncrement, Aiding) {
         let inc = ImuIncrement::from_rates(Vector3::zeros(), Vector3::new(0.0, 0.0, -9.8), 0.01);
-        let pvt = PvtFix { pos: nav.config.init.pos, v_ned: Vector3::new(speed, 0.0, 0.0), sd: [0.0; 3] };
+        let pvt = PvtFix::new(nav.config.init.pos, Vector3::new(speed, 0.0, 0.0), [0.0; 3]);
         (inc, Aiding { pvt: Some(pvt), ..Default::default() })
     }
 
@@ -240,7 +242,7 @@ mod tests {
         c.align = Alignment::InMotion;
         c.sensors.gps_pos_bias_sd = 3.0;
         let mut nav = Navigator::new(c).unwrap();
-        let pvt = PvtFix { pos: c.init.pos, v_ned: Vector3::new(5.0, 0.0, 0.0), sd: [4.0, 4.0, 0.2] };
+        let pvt = PvtFix::new(c.init.pos, Vector3::new(5.0, 0.0, 0.0), [4.0, 4.0, 0.2]);
         let aiding = Aiding { pvt: Some(pvt), ..Default::default() };
         let seen = nav.gnss_while_aligning(&aiding, &mut StepReport::default()).expect("a fix");
         assert!((seen.pos_sd - Vector3::new(5.0, 5.0, 5.0)).norm() < 1e-12, "{}", seen.pos_sd);

@@ -51,7 +51,7 @@ fn worst(mode: Mode) -> (f64, f64) {
         if mode != Mode::FreeInertial && i % 100 == 0 {
             let s = nav.solution();
             let pos = crate::earth::Geodetic::new(s.lat + 1.5e-7, s.lon, s.alt);
-            aiding.pvt = Some(PvtFix { pos, v_ned: s.v_ned, sd: [0.0; 3] });
+            aiding.pvt = Some(PvtFix::new(pos, s.v_ned, [0.0; 3]));
         }
         nav.step(&imu(t), &aiding);
         let reference = exact(&nav.bank);

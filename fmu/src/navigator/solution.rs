@@ -15,14 +15,15 @@ pub const COAST_AFTER: f64 = 2.0;
 
 /// What `meas_accepted` counts, in every mode.
 pub const MEAS_ACCEPTED: &str = "cumulative scalar measurements fused by the filter: each component of a \
-    loose fix (3 position + 3 velocity; modes 1-2, the FMU's own fix or the external PVT), each \
+    loose fix (3 position + 3 velocity; modes 1-2, the FMU's own fix or the external PVT; 3 for a \
+    position-only PVT, gps_vel_valid false), each \
     pseudorange and pseudorange rate above the elevation mask (mode 3), each ZUPT/ZARU component \
     (3 + 3; modes 1-3); mode 0 fuses nothing. A scalar refused by the gate and fused after the \
     gate watch widened the covariance counts here, once";
 /// What `meas_rejected` counts, in every mode.
 pub const MEAS_REJECTED: &str = "cumulative scalar measurements of those meas_accepted counts that were \
     not fused: refused by the innovation gate, numerically invalid, or carried by an input refused \
-    before the filter (a bad raw channel in mode 3: its 2; a bad external PVT in modes 1-2: its 6); \
+    before the filter (a bad raw channel in mode 3: its 2; a bad external PVT in modes 1-2: its 6, or 3 position-only); \
     accepted + rejected = scalars offered";
 
 /// The `nav_status` values.
@@ -240,8 +241,7 @@ mod tests {
         for k in 0..12_000 {
             let mut inc = at_rest_increment(&nav.ins, 0.01);
             inc.dvel += ba * 0.01;
-            let pvt =
-                (k % 10 == 0).then_some(PvtFix { pos: c.init.pos, v_ned: Vector3::zeros(), sd: [0.0; 3] });
+            let pvt = (k % 10 == 0).then_some(PvtFix::new(c.init.pos, Vector3::zeros(), [0.0; 3]));
             nav.step(&inc, &Aiding { pvt, ..Default::default() });
         }
         let s = nav.solution();
@@ -265,8 +265,7 @@ mod tests {
         let mut inc = at_rest_increment(&nav.ins, 0.01);
         inc.dtheta += bg * 0.01;
         for k in 0..12_000 {
-            let pvt =
-                (k % 10 == 0).then_some(PvtFix { pos: c.init.pos, v_ned: Vector3::zeros(), sd: [0.0; 3] });
+            let pvt = (k % 10 == 0).then_some(PvtFix::new(c.init.pos, Vector3::zeros(), [0.0; 3]));
             nav.step(&inc, &Aiding { pvt, ..Default::default() });
         }
         let s = nav.solution();

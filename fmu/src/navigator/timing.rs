@@ -12,7 +12,7 @@
 //!
 //! Both buffers reach their size within the first seconds and are not reallocated after.
 
-use super::inputs::Aiding;
+use super::inputs::{Aiding, Velocity};
 use crate::filter::nav_error::correct;
 use crate::ins::NavState;
 use nalgebra::SVector;
@@ -111,7 +111,8 @@ impl Timing {
     /// `aiding` with its PVT velocity moved forward over the receiver's velocity latency,
     /// by the INS velocity change between `at - L` and `at` (`current` when `at` is now).
     pub fn compensate_velocity(&self, aiding: &mut Cow<Aiding>, at: f64, current: &NavState) {
-        if aiding.pvt.is_none() || self.vel_latency <= 0.0 {
+        // Only a measured velocity has the receiver's latency (see `inputs::Velocity`).
+        if aiding.pvt.is_none_or(|p| p.velocity != Velocity::Measured) || self.vel_latency <= 0.0 {
             return;
         }
         let then = self.state_at(at - self.vel_latency);
@@ -151,15 +152,33 @@ mod tests {
             t.record(k as f64 * dt, &state(2.0 * k as f64 * dt), dt);
         }
         let now = 0.99;
-        let pvt = PvtFix {
-            pos: Geodetic::new(0.5, 0.2, 0.0),
-            v_ned: Vector3::new(2.0 * (now - 0.13), 0.0, 0.0),
-            sd: [0.0; 3],
-        };
+        let pvt =
+            PvtFix::new(Geodetic::new(0.5, 0.2, 0.0), Vector3::new(2.0 * (now - 0.13), 0.0, 0.0), [0.0; 3]);
         let set = Aiding { zupt: false, pvt: Some(pvt), raw: None };
         let mut a = Cow::Borrowed(&set);
         t.compensate_velocity(&mut a, now, &state(2.0 * now));
         assert!((a.pvt.unwrap().v_ned.x - 2.0 * now).abs() < 1e-9, "{}", a.pvt.unwrap().v_ned.x);
+    }
+
+    /// A velocity the navigator took from two positions (or none) is not the receiver's: the
+    /// latency is not taken off it.
+    #[test]
+    fn only_a_measured_velocity_is_moved_forward() {
+        let mut t = Timing::new(0.0, 0.13);
+        let dt = 0.01;
+        for k in 0..100 {
+            t.record(k as f64 * dt, &state(2.0 * k as f64 * dt), dt);
+        }
+        for velocity in [Velocity::FromPositions, Velocity::Absent] {
+            let pvt = PvtFix {
+                velocity,
+                ..PvtFix::new(Geodetic::new(0.5, 0.2, 0.0), Vector3::new(1.0, 0.0, 0.0), [0.0; 3])
+            };
+            let set = Aiding { zupt: false, pvt: Some(pvt), raw: None };
+            let mut a = Cow::Borrowed(&set);
+            t.compensate_velocity(&mut a, 0.99, &state(1.98));
+            assert_eq!(a.pvt.unwrap().v_ned.x, 1.0, "{velocity:?}");
+        }
     }
 
     #[test]
@@ -237,8 +256,7 @@ mod tests {
             t.record(k as f64 * dt, &state(2.0 * k as f64 * dt), dt);
         }
         let at = 0.99 - 0.2;
-        let pvt =
-            PvtFix { pos: Geodetic::new(0.5, 0.2, 0.0), v_ned: Vector3::new(5.0, 0.0, 0.0), sd: [0.0; 3] };
+        let pvt = PvtFix::new(Geodetic::new(0.5, 0.2, 0.0), Vector3::new(5.0, 0.0, 0.0), [0.0; 3]);
         let set = Aiding { zupt: false, pvt: Some(pvt), raw: None };
         let mut a = Cow::Borrowed(&set);
         t.compensate_velocity(&mut a, at, &state(1.98));
@@ -252,7 +270,7 @@ mod tests {
     #[test]
     fn a_measurement_half_a_step_late_is_fused_at_the_later_step() {
         let mut t = Timing::new(0.125, 0.0);
-        let pvt = PvtFix { pos: Geodetic::new(0.5, 0.2, 0.0), v_ned: Vector3::zeros(), sd: [0.0; 3] };
+        let pvt = PvtFix::new(Geodetic::new(0.5, 0.2, 0.0), Vector3::zeros(), [0.0; 3]);
         let dt = 0.25;
         let mut fused_at = None;
         for k in 0..8 {
@@ -270,7 +288,7 @@ mod tests {
     #[test]
     fn a_positive_offset_delays_a_measurement_by_the_offset() {
         let mut t = Timing::new(0.3, 0.0);
-        let pvt = PvtFix { pos: Geodetic::new(0.5, 0.2, 0.0), v_ned: Vector3::zeros(), sd: [0.0; 3] };
+        let pvt = PvtFix::new(Geodetic::new(0.5, 0.2, 0.0), Vector3::zeros(), [0.0; 3]);
         let dt = 0.01;
         let mut fused_at = None;
         for k in 0..100 {

@@ -100,7 +100,7 @@ fn run(seed: u64, nees: &mut Nees) {
         let pos = displaced(&truth.pos, &(gps_bias + rng.vec(white_sd)));
         let v_ned = truth.v_ned + rng.vec(Vector3::repeat(s.gps_vel_sd));
         gps_bias = gps_bias * phi + rng.vec(bias_sd * (1.0 - phi * phi).sqrt());
-        let mut aiding = Aiding { pvt: Some(PvtFix { pos, v_ned, sd: [0.0; 3] }), ..Default::default() };
+        let mut aiding = Aiding { pvt: Some(PvtFix::new(pos, v_ned, [0.0; 3])), ..Default::default() };
         for _ in 0..STEPS_PER_EPOCH {
             let imu = ImuIncrement {
                 dtheta: exact.dtheta + gyro_bias * DT + rng.vec(Vector3::repeat(sd_dth)),

@@ -46,7 +46,7 @@ fn fly(c: NavConfig, seconds: usize, aiding: impl Fn(usize) -> Aiding) -> Vec<(S
 
 fn pvt(k: usize) -> Aiding {
     let s = scene::truth(k as f64);
-    Aiding { pvt: Some(PvtFix { pos: s.pos, v_ned: s.v_ned, sd: [0.0; 3] }), ..Default::default() }
+    Aiding { pvt: Some(PvtFix::new(s.pos, s.v_ned, [0.0; 3])), ..Default::default() }
 }
 
 /// Seconds of flight before a solution's time.

@@ -25,7 +25,7 @@ fn counters(mode: Mode, seconds: usize, aiding: impl Fn(usize) -> Aiding) -> (i3
 
 fn pvt(k: usize) -> PvtFix {
     let s = scene::truth(k as f64);
-    PvtFix { pos: s.pos, v_ned: s.v_ned, sd: [0.0; 3] }
+    PvtFix::new(s.pos, s.v_ned, [0.0; 3])
 }
 
 /// Both GNSS inputs each epoch; the external fix is made invalid at epoch 3 and 40 m off at

@@ -13,5 +13,6 @@ mod land_vehicle_aiding;
 mod meas_counters;
 mod navigator_seams;
 mod no_allocation;
+mod position_only;
 mod second_system;
 mod timing_and_motion;

@@ -46,7 +46,7 @@ fn both(k: usize) -> Aiding {
     let pos = Geodetic::new(s.pos.lat + 15.0 / (r.meridian + s.pos.alt), s.pos.lon, s.pos.alt);
     Aiding {
         raw: Some(scene::epoch(k as f64, 8)),
-        pvt: Some(PvtFix { pos, v_ned: s.v_ned, sd: [0.0; 3] }),
+        pvt: Some(PvtFix::new(pos, s.v_ned, [0.0; 3])),
         zupt: false,
     }
 }

@@ -31,7 +31,7 @@ fn steady_state_allocations(mode: Mode, offset: f64, latency: f64) -> u64 {
             }
             let t = k as f64 * DT;
             let s = scene::truth(t);
-            let pvt = PvtFix { pos: s.pos, v_ned: s.v_ned, sd: [0.0; 3] };
+            let pvt = PvtFix::new(s.pos, s.v_ned, [0.0; 3]);
             Aiding { zupt: false, pvt: Some(pvt), raw: Some(scene::epoch(t, 8)) }
         })
         .collect();

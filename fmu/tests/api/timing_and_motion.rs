@@ -222,7 +222,7 @@ fn in_motion_alignment_takes_the_lever_arm_off_the_antenna_fix() {
             s.pos.lon + e / ((r.transverse + s.pos.alt) * s.pos.lat.cos()),
             s.pos.alt - d,
         );
-        PvtFix { pos, v_ned: s.v_ned, sd: gps_sd }
+        PvtFix::new(pos, s.v_ned, gps_sd)
     };
     let k = 500;
     for j in 0..k {

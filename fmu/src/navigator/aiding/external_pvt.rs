@@ -3,7 +3,7 @@
 
 use super::{BiasModel, LooseFix, Source};
 use crate::navigator::config::SensorModel;
-use crate::navigator::inputs::PvtFix;
+use crate::navigator::inputs::{PvtFix, Velocity};
 use nalgebra::{Matrix3, Vector3};
 
 /// The loose-coupling fix and bias model of an external PVT fix under the sensor model `s`.
@@ -17,7 +17,8 @@ pub fn external_fix(pvt: &PvtFix, s: &SensorModel) -> (LooseFix, BiasModel) {
     // The bias is as much larger vertically as the white error is.
     let ratio = s.gps_alt_sd / s.gps_pos_sd;
     let sd = Vector3::new(s.gps_pos_bias_sd, s.gps_pos_bias_sd, s.gps_pos_bias_sd * ratio);
-    let fix = LooseFix { pos: pvt.pos, v_ned: pvt.v_ned, pos_cov, vel_cov };
+    let has_velocity = pvt.velocity == Velocity::Measured;
+    let fix = LooseFix { pos: pvt.pos, v_ned: pvt.v_ned, pos_cov, vel_cov, has_velocity };
     (fix, BiasModel { sd, tau: s.gps_pos_bias_tau, source: Source::External })
 }
 
@@ -30,7 +31,7 @@ mod tests {
     fn reported_sigmas_replace_the_parameters_one_by_one() {
         let mut s = crate::navigator::bank::tests::sensors();
         (s.gps_pos_sd, s.gps_alt_sd, s.gps_vel_sd) = (3.0, 5.0, 0.1);
-        let pvt = |sd| PvtFix { pos: Geodetic::new(0.5, 0.2, 10.0), v_ned: Vector3::zeros(), sd };
+        let pvt = |sd| PvtFix::new(Geodetic::new(0.5, 0.2, 10.0), Vector3::zeros(), sd);
         let (f, _) = external_fix(&pvt([0.0; 3]), &s);
         assert_eq!(f.pos_cov.diagonal(), Vector3::new(9.0, 9.0, 25.0));
         assert!((f.vel_cov.diagonal() - Vector3::repeat(0.01)).norm() < 1e-15);
@@ -47,7 +48,7 @@ mod tests {
     fn the_position_bias_scales_vertically_with_the_white_error() {
         let mut s = crate::navigator::bank::tests::sensors();
         (s.gps_pos_sd, s.gps_alt_sd, s.gps_pos_bias_sd) = (3.0, 5.0, 2.0);
-        let pvt = PvtFix { pos: Geodetic::new(0.5, 0.2, 10.0), v_ned: Vector3::zeros(), sd: [0.0; 3] };
+        let pvt = PvtFix::new(Geodetic::new(0.5, 0.2, 10.0), Vector3::zeros(), [0.0; 3]);
         let (_, bias) = external_fix(&pvt, &s);
         assert!((bias.sd - Vector3::new(2.0, 2.0, 10.0 / 3.0)).norm() < 1e-15, "{}", bias.sd);
         assert_eq!(bias.tau, s.gps_pos_bias_tau);

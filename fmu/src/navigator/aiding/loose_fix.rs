@@ -9,9 +9,6 @@ use crate::navigator::filter::Filter;
 use crate::navigator::gate_watch::{ComponentSet, POSITION, VELOCITY};
 use nalgebra::{Matrix3, Vector3};
 
-/// Scalars of one fix: position and velocity, north, east, down.
-pub const LOOSE_FIX_SCALARS: i32 = 6;
-
 /// Where loosely coupled fixes come from (the position-bias model differs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Source {
@@ -55,6 +52,8 @@ pub struct LooseFix {
     pub pos_cov: Matrix3<f64>,
     /// Velocity covariance, NED (m^2/s^2).
     pub vel_cov: Matrix3<f64>,
+    /// The velocity is a measurement to fuse (false: a position-only fix).
+    pub has_velocity: bool,
 }
 
 impl LooseFix {
@@ -69,7 +68,7 @@ impl LooseFix {
         let p = GnssPosition { pos: self.pos, cov_ned: self.pos_cov, bias_states: Some(GPS_BIAS) };
         let v = GnssVelocity { v_ned: self.v_ned, cov_ned: self.vel_cov };
         let tp = f.fuse_picked(&p, ctx, gate, POSITION.map(|c| which.contains(c)));
-        let tv = f.fuse_picked(&v, ctx, gate, VELOCITY.map(|c| which.contains(c)));
+        let tv = f.fuse_picked(&v, ctx, gate, VELOCITY.map(|c| self.has_velocity && which.contains(c)));
         let mut out = Fused::default();
         for i in 0..3 {
             out.watched.add(POSITION[i], tp[i]);
@@ -100,7 +99,7 @@ impl Batch<LOOSE_N> for LooseFix {
             if which.contains(POSITION[i]) {
                 f.inflate(POS + i, dp[i] * dp[i] + self.pos_cov[(i, i)]);
             }
-            if which.contains(VELOCITY[i]) {
+            if self.has_velocity && which.contains(VELOCITY[i]) {
                 f.inflate(VEL + i, dv[i] * dv[i] + self.vel_cov[(i, i)]);
             }
         }
@@ -122,6 +121,14 @@ mod tests {
     /// + (18, 9, 41) m^2, velocity + (0.26, 0.01, 0.05) (m/s)^2.
     #[test]
     fn widening_adds_the_innovation_squared_and_the_fix_noise() {
+        for has_velocity in [true, false] {
+            widening_case(has_velocity);
+        }
+    }
+
+    /// The case of [`widening_adds_the_innovation_squared_and_the_fix_noise`]; a position-only
+    /// fix (`has_velocity` false) leaves the velocity variances as they were.
+    fn widening_case(has_velocity: bool) {
         let mut c = config(Mode::Loose);
         c.init.v_ned = Vector3::new(10.0, 0.0, 0.0);
         let nav = Navigator::new(c).unwrap();
@@ -133,12 +140,14 @@ mod tests {
             v_ned: Vector3::new(9.5, 0.0, -0.2),
             pos_cov: Matrix3::from_diagonal(&Vector3::new(9.0, 9.0, 25.0)),
             vel_cov: Matrix3::identity() * 0.01,
+            has_velocity,
         };
         let Bank::Loose(mut f) = Bank::new(&c) else { unreachable!() };
         let before = f.ekf().p;
         fix.widen(&mut f, &ctx, &ComponentSet::ALL);
         let added = f.ekf().p - before;
-        let (pos, vel) = (Vector3::new(18.0, 9.0, 41.0), Vector3::new(0.26, 0.01, 0.05));
+        let vel = if has_velocity { Vector3::new(0.26, 0.01, 0.05) } else { Vector3::zeros() };
+        let pos = Vector3::new(18.0, 9.0, 41.0);
         for i in 0..3 {
             assert!(
                 (added[(POS + i, POS + i)] - pos[i]).abs() < 1e-6,

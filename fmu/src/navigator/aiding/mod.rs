@@ -6,14 +6,16 @@
 mod external_pvt;
 mod loose_fix;
 mod nhc;
+mod position_rate;
 mod raw_loose;
 mod raw_tight;
 mod vehicle_frame;
 mod zupt;
 
 pub use external_pvt::external_fix;
-pub use loose_fix::{BiasModel, LooseFix, Source, LOOSE_FIX_SCALARS};
+pub use loose_fix::{BiasModel, LooseFix, Source};
 pub use nhc::{fuse_nhc, NhcSchedule};
+pub use position_rate::PositionRate;
 pub use raw_loose::raw_fix;
 pub use raw_tight::{init_clock, TightEpoch, SCALARS_PER_CHANNEL};
 pub use vehicle_frame::{VehicleFrame, LEARN_MAX_HEADING_SD};
