@@ -3,7 +3,12 @@
 The columns are named by the data set's config (the file need not have a header): three
 accelerometer axes, three gyro axes and a time column, in the sensor's own axes. Units are
 declared too (accel `g` or `m/s^2`, gyro `deg/s` or `rad/s`, time `ms` or `s`) and converted
-to SI here, so nothing downstream guesses.
+to SI here, so nothing downstream guesses. An IMU that outputs increments (KF-GINS and
+Awesome-GINS logs, delta-angle/delta-velocity outputs) names `dvx dvy dvz dtx dty dtz` instead
+(velocity increments in `m/s`, angle increments in `rad` or `deg`, each over the interval that
+ends at its time stamp): they become the mean rates over those intervals, exactly, and the
+first sample, which has no interval, is skipped and counted. Columns are separated by commas
+or, with `delimiter = "whitespace"`, by white space.
 
 Bad input: a line that cannot be parsed is skipped and counted when it is the first or last line
 (loggers cut them when they start or stop mid-line) and otherwise raises `LogError` naming the
@@ -25,8 +30,15 @@ G0 = 9.80665
 ACCEL_UNITS = {"g": G0, "m/s^2": 1.0}
 GYRO_UNITS = {"deg/s": np.pi / 180.0, "rad/s": 1.0}
 TIME_UNITS = {"ms": 1e-3, "s": 1.0}
-#: The columns an IMU log must name.
+#: Units of increments: velocity, angle.
+DVEL_UNITS = {"m/s": 1.0}
+DTHETA_UNITS = {"rad": 1.0, "deg": np.pi / 180.0}
+#: The columns an IMU log of rates must name.
 REQUIRED = ("ax", "ay", "az", "gx", "gy", "gz", "time")
+#: The columns an IMU log of increments must name (instead), in the same order.
+INCREMENTS = ("dvx", "dvy", "dvz", "dtx", "dty", "dtz", "time")
+#: Delimiters a config may name.
+DELIMITERS = {",": ",", "whitespace": None}
 
 
 @dataclass(frozen=True)
@@ -46,15 +58,38 @@ class ImuColumns:
     time_unit: str = "s"
     header_lines: int = 0
     skip_bad_lines: bool = False
+    delimiter: str = ","
+
+    @property
+    def increments(self) -> bool:
+        """The log gives increments (`dv*`, `dt*`), not rates."""
+        return any(n in self.names for n in INCREMENTS[:6])
+
+    @property
+    def required(self) -> tuple[str, ...]:
+        """The columns this log must name, accelerometer, gyro, time."""
+        return INCREMENTS if self.increments else REQUIRED
+
+    def units(self) -> tuple[dict, dict]:
+        """The unit tables of the accelerometer and gyro columns."""
+        return (DVEL_UNITS, DTHETA_UNITS) if self.increments else (ACCEL_UNITS, GYRO_UNITS)
 
     def check(self, where: str) -> None:
         """Raise ValueError naming `where` if a column or unit is missing or unknown."""
-        missing = [n for n in REQUIRED if n not in self.names]
+        missing = [n for n in self.required if n not in self.names]
         if missing:
             raise ValueError(f"{where}: IMU columns lack {missing}")
+        other = REQUIRED if self.increments else INCREMENTS
+        mixed = [n for n in other[:6] if n in self.names]
+        if mixed:
+            raise ValueError(f"{where}: IMU columns mix rates and increments ({mixed})")
+        if self.delimiter not in DELIMITERS:
+            known = sorted(DELIMITERS)
+            raise ValueError(f"{where}: delimiter {self.delimiter!r} is not one of {known}")
+        accel_units, gyro_units = self.units()
         for unit, table, what in (
-            (self.accel_unit, ACCEL_UNITS, "accel_unit"),
-            (self.gyro_unit, GYRO_UNITS, "gyro_unit"),
+            (self.accel_unit, accel_units, "accel_unit"),
+            (self.gyro_unit, gyro_units, "gyro_unit"),
             (self.time_unit, TIME_UNITS, "time_unit"),
         ):
             if unit not in table:
@@ -102,7 +137,7 @@ def read_imu_csv(path: str | Path, columns: ImuColumns) -> ImuLog:
     columns.check(str(path))
     data = path.read_bytes()
     width = len(columns.names)
-    index = [columns.names.index(n) for n in REQUIRED]
+    index = [columns.names.index(n) for n in columns.required]
     lines = list(_lines(data))
     last = lines[-1][0] if lines else 0
     rows, numbers, ends = [], [], []
@@ -110,7 +145,7 @@ def read_imu_csv(path: str | Path, columns: ImuColumns) -> ImuLog:
     for number, text, end in lines:
         if number <= columns.header_lines or not text:
             continue
-        fields = text.split(",")
+        fields = text.split(DELIMITERS[columns.delimiter])
         try:
             if len(fields) != width:
                 raise ValueError(f"{len(fields)} fields, expected {width}")
@@ -135,15 +170,26 @@ def read_imu_csv(path: str | Path, columns: ImuColumns) -> ImuLog:
         rows.append(values)
         numbers.append(number)
         ends.append(end)
-    if len(rows) < 2:
+    if len(rows) < 2 + columns.increments:
         raise LogError(path, f"only {len(rows)} readable IMU samples")
     a = np.array(rows)
+    accel_units, gyro_units = columns.units()
+    time = a[:, 6] * TIME_UNITS[columns.time_unit]
+    gyro = a[:, 3:6] * gyro_units[columns.gyro_unit]
+    accel = a[:, 0:3] * accel_units[columns.accel_unit]
+    line, end = np.array(numbers), np.array(ends)
+    if columns.increments:
+        # Each increment over the interval that ends at its stamp, as the mean rate there.
+        dt = np.diff(time)[:, None]
+        gyro, accel = gyro[1:] / dt, accel[1:] / dt
+        time, line, end = time[1:], line[1:], end[1:]
+        skipped.add("first increment (no interval before it)", numbers[0])
     return ImuLog(
         path=path,
-        time=a[:, 6] * TIME_UNITS[columns.time_unit],
-        gyro=a[:, 3:6] * GYRO_UNITS[columns.gyro_unit],
-        accel=a[:, 0:3] * ACCEL_UNITS[columns.accel_unit],
-        line=np.array(numbers),
-        end_offset=np.array(ends),
+        time=time,
+        gyro=gyro,
+        accel=accel,
+        line=line,
+        end_offset=end,
         skipped=skipped,
     )

@@ -3,16 +3,21 @@
 A data set is a folder holding its logs and a `replay.toml` (see `data/walk_0827/replay.toml`,
 documented line by line). Tables:
 
-- `[imu]`: `file`, `columns` (one name per CSV column; `ax ay az gx gy gz time` required),
-  `accel_unit` (`g`, `m/s^2`), `gyro_unit` (`deg/s`, `rad/s`), `time_unit` (`ms`, `s`),
-  `header_lines`, `skip_bad_lines`; `timetag` (an RTKLIB `.tag` file: GPST from the tags; without
-  it the time column is GPST in Unix-style seconds); `time_offset` (s added to the IMU's GPST);
-  `max_gap` (s: a longer gap between samples is an error).
-- `[gnss]`: `file` (RTKLIB .pos), `quality` (the Q flags fed to the FMU), `sigmas` (feed each
-  fix's own sigmas as `gps_sd_h`, `gps_sd_alt`, `gps_sd_vel`). A solution without velocities
-  is fed position-only (`gps_vel_valid` false): the FMU fuses the positions and takes the
-  in-motion alignment's track from their displacement.
-- `[reference]`: `file` (RTKLIB .pos) and `quality` (the Q flags trusted as truth).
+- `[imu]`: `file`, `columns` (one name per CSV column; `ax ay az gx gy gz time` required, or
+  `dvx dvy dvz dtx dty dtz time` for increments), `accel_unit` (`g`, `m/s^2`; increments `m/s`),
+  `gyro_unit` (`deg/s`, `rad/s`; increments `rad`, `deg`), `time_unit` (`ms`, `s`),
+  `header_lines`, `skip_bad_lines`, `delimiter` (`,` or `whitespace`); `timetag` (an RTKLIB
+  `.tag` file: GPST from the tags; without it the time column is GPST in Unix-style seconds, or
+  seconds of the GPS week when every log of the data set is stamped so); `time_offset` (s added
+  to the IMU's GPST); `max_gap` (s: a longer gap between samples is an error).
+- `[gnss]`: `file` (RTKLIB .pos; or, with `format = "columns"`, text whose `columns` are named
+  as `harness.logs.solution_text` says, with `header_lines` and `delimiter`), `quality` (the Q
+  flags fed to the FMU), `sigmas` (feed each fix's own sigmas as `gps_sd_h`, `gps_sd_alt`,
+  `gps_sd_vel`). A solution without velocities is fed position-only (`gps_vel_valid` false):
+  the FMU fuses the positions and takes the in-motion alignment's track from their
+  displacement.
+- `[reference]`: `file` (RTKLIB .pos, or `format = "columns"` as for `[gnss]`) and `quality`
+  (the Q flags trusted as truth).
 - `[outages]`: the default plan, `spec = "START:LENGTH:GAP"` (see `outages.py`).
 - `[fmu.parameters]`: FMU parameters by name, each checked against the FMU's own
   modelDescription.xml before the run.
@@ -26,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from harness.logs import ImuColumns
+from harness.logs.solution_text import SolutionColumns
 
 
 class ConfigError(ValueError):
@@ -45,11 +51,13 @@ class ImuSource:
 
 @dataclass(frozen=True)
 class SolutionSource:
-    """An RTKLIB .pos file and the quality flags taken from it."""
+    """A GNSS solution file (RTKLIB .pos, or text with declared `columns`) and the quality
+    flags taken from it."""
 
     file: Path
     quality: tuple[int, ...]
     sigmas: bool = True
+    columns: SolutionColumns | None = None
 
 
 @dataclass(frozen=True)
@@ -83,14 +91,34 @@ def _known(table: dict, keys: set[str], where: str) -> None:
 
 
 def _solution(table: dict, root: Path, where: str, default_q: list[int]) -> SolutionSource:
-    _known(table, {"file", "quality", "sigmas"}, where)
+    keys = {"file", "quality", "sigmas", "format", "columns", "header_lines", "delimiter"}
+    _known(table, keys, where)
     quality = tuple(_take(table, "quality", list, where, default_q))
     if not quality or not all(isinstance(q, int) for q in quality):
         raise ConfigError(f"{where}: quality must be a list of integer Q flags")
+    form = _take(table, "format", str, where, "rtklib")
+    columns = None
+    if form == "columns":
+        columns = SolutionColumns(
+            names=tuple(_take(table, "columns", list, where)),
+            header_lines=_take(table, "header_lines", int, where, 0),
+            delimiter=_take(table, "delimiter", str, where, "whitespace"),
+        )
+        try:
+            columns.check(where)
+        except ValueError as e:
+            raise ConfigError(str(e)) from e
+    elif form != "rtklib":
+        raise ConfigError(f"{where}: format {form!r} is not 'rtklib' or 'columns'")
+    else:
+        extra = sorted({"columns", "header_lines", "delimiter"} & set(table))
+        if extra:
+            raise ConfigError(f"{where}: {extra} need format = 'columns'")
     return SolutionSource(
         file=root / _take(table, "file", str, where),
         quality=quality,
         sigmas=_take(table, "sigmas", bool, where, True),
+        columns=columns,
     )
 
 
@@ -120,6 +148,7 @@ def load_config(path: str | Path) -> ReplayConfig:
             "timetag",
             "time_offset",
             "max_gap",
+            "delimiter",
         },
         w,
     )
@@ -130,6 +159,7 @@ def load_config(path: str | Path) -> ReplayConfig:
         time_unit=_take(imu_t, "time_unit", str, w, "s"),
         header_lines=_take(imu_t, "header_lines", int, w, 0),
         skip_bad_lines=_take(imu_t, "skip_bad_lines", bool, w, False),
+        delimiter=_take(imu_t, "delimiter", str, w, ","),
     )
     try:
         columns.check(w)

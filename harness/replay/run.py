@@ -67,8 +67,9 @@ def fix_values(src: Sources, sigmas: bool) -> dict[str, np.ndarray]:
     if not has_vel.all():
         values["gps_vel_valid"] = has_vel
     if sigmas:
-        values["gps_sd_h"] = np.sqrt(0.5 * (g.sd[:, 0] ** 2 + g.sd[:, 1] ** 2))
-        values["gps_sd_alt"] = g.sd[:, 2]
+        # A solution without sigmas leaves 0: the FMU's gps_*_sd parameters.
+        values["gps_sd_h"] = np.nan_to_num(np.sqrt(0.5 * (g.sd[:, 0] ** 2 + g.sd[:, 1] ** 2)))
+        values["gps_sd_alt"] = np.nan_to_num(g.sd[:, 2])
         sd_vel = np.sqrt(np.mean(g.sd_vel**2, axis=1))
         values["gps_sd_vel"] = np.where(np.isnan(sd_vel), 0.0, sd_vel)
     return values

@@ -7,8 +7,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from harness.logs import ImuLog, LogError, PosLog, read_imu_csv, read_pos, read_timetags
+from harness.logs.solution_text import read_solution_text
 from harness.logs.timetag import ClockFit, fit_clock, tagged_offsets
-from harness.replay.config import ConfigError, ReplayConfig
+from harness.replay.config import ConfigError, ReplayConfig, SolutionSource
 
 
 @dataclass
@@ -38,6 +39,13 @@ def receiver_velocity(g: PosLog, what: str) -> np.ndarray:
     if np.isnan(g.vel).any():
         raise ConfigError(f"{what} needs the receiver's velocities; {g.path.name} has none")
     return g.vel * [1.0, 1.0, -1.0]
+
+
+def read_solution(src: SolutionSource) -> PosLog:
+    """The solution file of `src`, in its format."""
+    if src.columns is None:
+        return read_pos(src.file)
+    return read_solution_text(src.file, src.columns)
 
 
 def _gpst(cfg: ReplayConfig, imu: ImuLog, notes: list[str]) -> tuple[np.ndarray, ClockFit | None]:
@@ -76,7 +84,7 @@ def load_sources(cfg: ReplayConfig, gnss: PosLog | None = None) -> Sources:
     notes += [f"{imu.path.name}: skipped {s}" for s in imu.skipped.describe()]
     t, clock = _gpst(cfg, imu, notes)
     _check_gaps(imu, t, cfg.imu.max_gap)
-    pos = read_pos(cfg.gnss.file) if gnss is None else gnss
+    pos = read_solution(cfg.gnss) if gnss is None else gnss
     notes += [f"{pos.path.name}: skipped {s}" for s in pos.skipped.describe()]
     used = np.isin(pos.q, cfg.gnss.quality) if gnss is None else np.ones(len(pos.q), bool)
     inside = (pos.time > t[0]) & (pos.time < t[-1])
@@ -92,7 +100,7 @@ def load_sources(cfg: ReplayConfig, gnss: PosLog | None = None) -> Sources:
     ):
         if n:
             notes.append(f"{pos.path.name}: {n} fixes {what} not fed")
-    ref = read_pos(cfg.reference.file)
+    ref = read_solution(cfg.reference)
     ref = ref.select(np.isin(ref.q, cfg.reference.quality))
     if not len(ref.time):
         raise LogError(cfg.reference.file, f"no epoch of quality {list(cfg.reference.quality)}")
