@@ -8,7 +8,8 @@ Awesome-GINS logs, delta-angle/delta-velocity outputs) names `dvx dvy dvz dtx dt
 (velocity increments in `m/s`, angle increments in `rad` or `deg`, each over the interval that
 ends at its time stamp): they become the mean rates over those intervals, exactly, and the
 first sample, which has no interval, is skipped and counted. Columns are separated by commas
-or, with `delimiter = "whitespace"`, by white space.
+or, with `delimiter = "whitespace"`, by white space; `delimiter = "f64"` reads a binary log of
+little-endian doubles, one per named column (KF-GINS's `.bin`).
 
 Bad input: a line that cannot be parsed is skipped and counted when it is the first or last line
 (loggers cut them when they start or stop mid-line) and otherwise raises `LogError` naming the
@@ -37,8 +38,8 @@ DTHETA_UNITS = {"rad": 1.0, "deg": np.pi / 180.0}
 REQUIRED = ("ax", "ay", "az", "gx", "gy", "gz", "time")
 #: The columns an IMU log of increments must name (instead), in the same order.
 INCREMENTS = ("dvx", "dvy", "dvz", "dtx", "dty", "dtz", "time")
-#: Delimiters a config may name.
-DELIMITERS = {",": ",", "whitespace": None}
+#: Delimiters a config may name; `f64` is a binary log of little-endian doubles, one per column.
+DELIMITERS = {",": ",", "whitespace": None, "f64": None}
 
 
 @dataclass(frozen=True)
@@ -131,17 +132,12 @@ def _lines(data: bytes):
         start = end
 
 
-def read_imu_csv(path: str | Path, columns: ImuColumns) -> ImuLog:
-    """Read an IMU CSV described by `columns`; raise `LogError` on what cannot be trusted."""
-    path = Path(path)
-    columns.check(str(path))
-    data = path.read_bytes()
+def _text_samples(data: bytes, columns: ImuColumns, path: Path, skipped: Skips):
+    """(line number, the required values, end offset) of each readable line of a text log."""
     width = len(columns.names)
     index = [columns.names.index(n) for n in columns.required]
     lines = list(_lines(data))
     last = lines[-1][0] if lines else 0
-    rows, numbers, ends = [], [], []
-    skipped = Skips()
     for number, text, end in lines:
         if number <= columns.header_lines or not text:
             continue
@@ -158,6 +154,37 @@ def read_imu_csv(path: str | Path, columns: ImuColumns) -> ImuLog:
                 skipped.add("truncated edge line" if edge else "unparsable line", number)
                 continue
             raise LogError(path, f"cannot read IMU sample ({e}): {text[:60]!r}", number) from e
+        yield number, values, end
+
+
+def _binary_samples(data: bytes, columns: ImuColumns, path: Path):
+    """(record number, the required values, end offset) of each record of a binary log of
+    little-endian doubles, one per named column (KF-GINS's `.bin`)."""
+    width = len(columns.names)
+    size = 8 * width
+    if len(data) % size:
+        raise LogError(path, f"{len(data)} bytes are not whole records of {width} doubles")
+    a = np.frombuffer(data, dtype="<f8").reshape(-1, width)
+    a = a[:, [columns.names.index(n) for n in columns.required]]
+    for k, values in enumerate(a.tolist()):
+        if not all(np.isfinite(values)):
+            raise LogError(path, "a non-finite value", k + 1)
+        yield k + 1, values, (k + 1) * size
+
+
+def read_imu_csv(path: str | Path, columns: ImuColumns) -> ImuLog:
+    """Read an IMU log described by `columns`; raise `LogError` on what cannot be trusted.
+    (Line numbers are record numbers in a binary log.)"""
+    path = Path(path)
+    columns.check(str(path))
+    data = path.read_bytes()
+    skipped = Skips()
+    if columns.delimiter == "f64":
+        samples = _binary_samples(data, columns, path)
+    else:
+        samples = _text_samples(data, columns, path, skipped)
+    rows, numbers, ends = [], [], []
+    for number, values, end in samples:
         if rows and values[6] <= rows[-1][6]:
             if values[6] == rows[-1][6]:
                 skipped.add("duplicate time stamp", number)

@@ -47,6 +47,26 @@ def test_increments_become_the_mean_rates_of_their_intervals(tmp_path):
     assert read_imu_csv(tmp_path / "imu.txt", deg).gyro[0, 0] == pytest.approx(np.radians(2.0))
 
 
+def test_a_binary_log_of_doubles_reads_as_its_text(tmp_path):
+    rows = np.array([[100.0, 9, 9, 9, 9, 9, 9], [100.005, 0.01, 0, -0.02, 0.2, 0, -0.05]])
+    rows = np.vstack([rows, [100.015, 0, 0.01, 0, 0, 0.1, 0]])
+    np.savetxt(tmp_path / "imu.txt", rows, fmt="%.17g")
+    rows.astype("<f8").tofile(tmp_path / "imu.bin")
+    text = ImuColumns(
+        names=tuple(IMU_COLUMNS), accel_unit="m/s", gyro_unit="rad", delimiter="whitespace"
+    )
+    binary = ImuColumns(
+        names=tuple(IMU_COLUMNS), accel_unit="m/s", gyro_unit="rad", delimiter="f64"
+    )
+    a, b = read_imu_csv(tmp_path / "imu.txt", text), read_imu_csv(tmp_path / "imu.bin", binary)
+    for name in ("time", "gyro", "accel", "line"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), name)
+    assert list(b.end_offset) == [112, 168]
+    (tmp_path / "cut.bin").write_bytes((tmp_path / "imu.bin").read_bytes()[:-8])
+    with pytest.raises(LogError, match="not whole records of 7 doubles"):
+        read_imu_csv(tmp_path / "cut.bin", binary)
+
+
 def test_imu_columns_must_be_rates_or_increments_in_their_units():
     for names, units, what in (
         (["time", "dtx", "dty", "dtz", "dvx", "dvy", "az"], ("m/s", "rad"), "lack"),
