@@ -85,3 +85,17 @@ fn in_motion_alignment_takes_its_track_from_two_position_only_fixes() {
     assert!((s.v_ned - t.v_ned).norm() < 0.05, "{}", s.v_ned - t.v_ned);
     assert_eq!(nav.solution().status, Status::Aided);
 }
+
+/// A refused position-only fix (NaN height) is not taken as the previous position: the fix
+/// after it has a finite velocity from the one before, and is fused (3 scalars).
+#[test]
+fn a_refused_position_only_fix_does_not_spoil_the_next_velocity() {
+    let s = fly(Navigator::new(config(Mode::Loose)).unwrap(), 6, 0, |k| {
+        let mut fix = position_only(k, Vector3::zeros());
+        if k == 3 {
+            fix.pos.alt = f64::NAN;
+        }
+        fix
+    });
+    assert_eq!((s.meas_accepted, s.meas_rejected), (3 * 5, 3));
+}
