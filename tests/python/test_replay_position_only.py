@@ -61,7 +61,7 @@ def test_the_fixes_are_fed_position_only(runs):
 
 def test_a_position_only_walk_navigates_as_well_as_with_velocities(runs):
     """Measured (session 11): aligned 14.78 s against 14.53 s (one 4 Hz fix later: the first
-    position-only fix has no velocity), outage end 5.85 m against 5.55 m, 0.0095 m against
+    position-only fix has no velocity), outage end 5.95 m against 5.55 m, 0.0095 m against
     0.0094 m RMS outside the outages, 100 % inside 3 sigma in both."""
     _, vel = runs["velocity"]
     _, pos = runs["position only"]
