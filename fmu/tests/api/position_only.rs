@@ -60,30 +60,33 @@ fn a_measured_nan_velocity_still_refuses_the_fix() {
 
 /// In-motion alignment on position-only fixes: the first fix has no velocity, so the hand-over
 /// is at the second (one epoch later than with a measured velocity), with the heading of the
-/// displacement and its velocity (exact on this straight, level flight).
+/// displacement and its velocity (exact on this straight, level flight), whatever the ignored
+/// velocity inputs say (NaN, or the true velocity, which must not be taken either).
 #[test]
 fn in_motion_alignment_takes_its_track_from_two_position_only_fixes() {
-    let mut c = config(Mode::Loose);
-    c.align = Alignment::InMotion;
-    c.init.euler = Euler { roll: 0.3, pitch: -0.2, yaw: -2.0 };
-    c.init.v_ned *= 0.0;
-    let mut nav = Navigator::new(c).unwrap();
-    let mut handed_over = None;
-    for k in 0..1500 {
-        let epoch = k % STEPS_PER_EPOCH == 0 && k >= 500;
-        let pvt = epoch.then(|| position_only(k / STEPS_PER_EPOCH, Vector3::repeat(f64::NAN)));
-        let report = nav.step(&imu(), &Aiding { pvt, ..Default::default() });
-        if handed_over.is_none() && report.events.iter().any(|e| e.contains("aligned in motion")) {
-            handed_over = Some((k, nav.solution()));
+    for inputs in [Vector3::repeat(f64::NAN), truth(0.0).v_ned] {
+        let mut c = config(Mode::Loose);
+        c.align = Alignment::InMotion;
+        c.init.euler = Euler { roll: 0.3, pitch: -0.2, yaw: -2.0 };
+        c.init.v_ned *= 0.0;
+        let mut nav = Navigator::new(c).unwrap();
+        let mut handed_over = None;
+        for k in 0..1500 {
+            let epoch = k % STEPS_PER_EPOCH == 0 && k >= 500;
+            let pvt = epoch.then(|| position_only(k / STEPS_PER_EPOCH, inputs));
+            let report = nav.step(&imu(), &Aiding { pvt, ..Default::default() });
+            if handed_over.is_none() && report.events.iter().any(|e| e.contains("aligned in motion")) {
+                handed_over = Some((k, nav.solution()));
+            }
         }
+        let (k, s) = handed_over.expect("aligned");
+        assert_eq!(k, 600, "at the second fix ({inputs})");
+        let t = truth((k + 1) as f64 * DT);
+        let yaw_err = s.rpy.z - t.euler().yaw;
+        assert!(yaw_err.abs() < 0.5f64.to_radians(), "{}", yaw_err.to_degrees());
+        assert!((s.v_ned - t.v_ned).norm() < 0.05, "{}", s.v_ned - t.v_ned);
+        assert_eq!(nav.solution().status, Status::Aided);
     }
-    let (k, s) = handed_over.expect("aligned");
-    assert_eq!(k, 600, "at the second fix");
-    let t = truth((k + 1) as f64 * DT);
-    let yaw_err = s.rpy.z - t.euler().yaw;
-    assert!(yaw_err.abs() < 0.5f64.to_radians(), "{}", yaw_err.to_degrees());
-    assert!((s.v_ned - t.v_ned).norm() < 0.05, "{}", s.v_ned - t.v_ned);
-    assert_eq!(nav.solution().status, Status::Aided);
 }
 
 /// A refused position-only fix (NaN height) is not taken as the previous position: the fix
