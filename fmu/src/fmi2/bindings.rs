@@ -256,10 +256,7 @@ mod tests {
 
     #[test]
     fn defaults_give_a_valid_config_and_bad_integers_are_named() {
-        let mut v: Values = [0.0; N_VARIABLES];
-        for (i, var) in VARIABLES.iter().enumerate() {
-            v[i] = var.start.unwrap_or(0.0);
-        }
+        let mut v = started();
         assert!(config(&v).is_ok());
         v[vr!("mode")] = 7.0;
         let e = config(&v).unwrap_err();
@@ -267,14 +264,20 @@ mod tests {
         assert!(e.to_string().contains("[0, 3]"));
     }
 
-    /// Reading the aiding at a step, an epoch's twelve channels and a fix included, allocates
-    /// nothing (the raw epoch lives in the aiding itself; see `no_allocation` for the step).
-    #[test]
-    fn the_aiding_of_an_epoch_is_read_without_allocating() {
+    /// Every variable at its start value.
+    fn started() -> Values {
         let mut v: Values = [0.0; N_VARIABLES];
         for (i, var) in VARIABLES.iter().enumerate() {
             v[i] = var.start.unwrap_or(0.0);
         }
+        v
+    }
+
+    /// Reading the aiding at a step, an epoch's twelve channels and a fix included, allocates
+    /// nothing (the raw epoch lives in the aiding itself; see `no_allocation` for the step).
+    #[test]
+    fn the_aiding_of_an_epoch_is_read_without_allocating() {
+        let mut v = started();
         let mut last = Counters::from_values(&v);
         for k in 0..CHANNELS {
             v[channel_vr(k, 0)] = 1.0;
@@ -296,10 +299,7 @@ mod tests {
     /// false makes the next fix position-only.
     #[test]
     fn gps_vel_valid_says_whether_a_fix_has_a_velocity() {
-        let mut v: Values = [0.0; N_VARIABLES];
-        for (i, var) in VARIABLES.iter().enumerate() {
-            v[i] = var.start.unwrap_or(0.0);
-        }
+        let mut v = started();
         let mut last = Counters::from_values(&v);
         v[vr!("gps_fix")] += 1.0;
         assert_eq!(super::aiding(&v, &mut last).pvt.expect("a new fix").velocity, Velocity::Measured);
