@@ -8,7 +8,7 @@ use super::channels::Channels;
 use super::config::{Alignment, ConfigError, Mode, NavConfig};
 use super::filter::Tally;
 use super::gate_watch::GateWatch;
-use super::inputs::{Aiding, Velocity};
+use super::inputs::{Aiding, PvtFix, Velocity};
 use super::mechanize::{at_rest_increment, mechanize, ImuGuard, Mount, SensorBias};
 use super::phase::Phase;
 use super::solution::GnssOutput;
@@ -19,7 +19,6 @@ use crate::filter::nav_error::correct;
 use crate::ins::{ImuIncrement, NavState, Strapdown};
 use crate::measure::NavContext;
 use nalgebra::{Rotation3, Vector3};
-use std::borrow::Cow;
 
 /// What happened in one step, for the host's status and logging.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -142,7 +141,15 @@ impl Navigator {
     /// A non-finite or impossible IMU sample is refused: the last good sample, rescaled to this
     /// interval, is used instead so the state stays plausible, and the status shows a fault.
     pub fn step(&mut self, imu: &ImuIncrement, aiding: &Aiding) -> StepReport {
-        let aiding = &*self.with_position_rate(aiding);
+        // A copy of the aiding (1 kB with the raw epoch) only for a position-only fix.
+        let completed;
+        let aiding = match self.position_rate_of(aiding) {
+            Some(pvt) => {
+                completed = Aiding { pvt: Some(pvt), ..*aiding };
+                &completed
+            }
+            None => aiding,
+        };
         let mut report = StepReport::default();
         let ins = &self.ins;
         let inc = self.imu.checked(imu, || at_rest_increment(ins, imu.dt), &mut report.refused);
@@ -170,15 +177,12 @@ impl Navigator {
         report
     }
 
-    /// The aiding, with a valid position-only fix given the velocity since the previous one
-    /// (see [`PositionRate`]); borrowed as it is otherwise.
-    fn with_position_rate<'a>(&mut self, aiding: &'a Aiding) -> Cow<'a, Aiding> {
-        let mut out = Cow::Borrowed(aiding);
-        if aiding.pvt.is_some_and(|p| p.velocity != Velocity::Measured && p.problem().is_none()) {
-            let pvt = out.to_mut().pvt.as_mut().expect("checked just above");
-            self.position_rate.complete(pvt, self.time, self.config.sensors.gps_pos_sd);
-        }
-        out
+    /// A valid position-only fix of `aiding`, given the velocity since the previous one (see
+    /// [`PositionRate`]); `None` for any other aiding, which is used as it is.
+    fn position_rate_of(&mut self, aiding: &Aiding) -> Option<PvtFix> {
+        let mut pvt = aiding.pvt.filter(|p| p.velocity != Velocity::Measured && p.problem().is_none())?;
+        self.position_rate.complete(&mut pvt, self.time, self.config.sensors.gps_pos_sd);
+        Some(pvt)
     }
 
     /// Mechanize the bias-corrected sample and predict the filter over it.
