@@ -10,7 +10,9 @@ documented line by line). Tables:
   KF-GINS's `.bin`); `timetag` (an RTKLIB
   `.tag` file: GPST from the tags; without it the time column is GPST in Unix-style seconds, or
   seconds of the GPS week when every log of the data set is stamped so); `time_offset` (s added
-  to the IMU's GPST); `max_gap` (s: a longer gap between samples is an error).
+  to the IMU's GPST); `max_gap` (s: a longer gap between samples is an error); `start` (the
+  replay begins at the first sample at or after it, on the logs' time scale: KF-GINS's
+  `starttime`, where its given initial state holds).
 - `[gnss]`: `file` (RTKLIB .pos; or, with `format = "columns"`, text whose `columns` are named
   as `harness.logs.solution_text` says, with `header_lines` and `delimiter`), `quality` (the Q
   flags fed to the FMU), `sigmas` (feed each fix's own sigmas as `gps_sd_h`, `gps_sd_alt`,
@@ -48,6 +50,7 @@ class ImuSource:
     timetag: Path | None = None
     time_offset: float = 0.0
     max_gap: float = 0.05
+    start: float | None = None
 
 
 @dataclass(frozen=True)
@@ -150,6 +153,7 @@ def load_config(path: str | Path) -> ReplayConfig:
             "time_offset",
             "max_gap",
             "delimiter",
+            "start",
         },
         w,
     )
@@ -167,12 +171,14 @@ def load_config(path: str | Path) -> ReplayConfig:
     except ValueError as e:
         raise ConfigError(str(e)) from e
     tag = _take(imu_t, "timetag", str, w, "")
+    start = _take(imu_t, "start", (int, float), w, None)
     imu = ImuSource(
         file=root / _take(imu_t, "file", str, w),
         columns=columns,
         timetag=root / tag if tag else None,
         time_offset=float(_take(imu_t, "time_offset", (int, float), w, 0.0)),
         max_gap=float(_take(imu_t, "max_gap", (int, float), w, 0.05)),
+        start=None if start is None else float(start),
     )
     if not imu.max_gap > 0:
         raise ConfigError(f"{w}: max_gap must be positive")

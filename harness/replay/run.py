@@ -102,6 +102,12 @@ def prepare(
         notes += raw.notes() + raw_notes
         values, fix_time = raw.values, raw.time
     gyro, accel, t = src.imu.gyro, src.imu.accel, src.imu_gpst
+    if cfg.imu.start is not None:
+        keep = t >= cfg.imu.start
+        if keep.sum() < 2:
+            raise ConfigError(f"{cfg.path} [imu]: start {cfg.imu.start} is after the IMU log")
+        gyro, accel, t = gyro[keep], accel[keep], t[keep]
+        notes.append(f"IMU samples before {cfg.imu.start} (the [imu] start) not used")
     if seconds is not None:
         keep = t <= t[0] + seconds
         gyro, accel, t = gyro[keep], accel[keep], t[keep]

@@ -240,6 +240,25 @@ def test_outside_fallback_mount_convention_and_levelling():
     assert np.degrees([roll, pitch]) == pytest.approx([5.0, -3.0])
 
 
+def test_the_imu_start_drops_the_samples_and_fixes_before_it(tmp_path, fmu_path):
+    cfg = dataset(tmp_path, T0 + 1 + 0.01 * np.arange(300), T0 + 1.25 + 0.25 * np.arange(8))
+    _, full, *_ = prepare(cfg, fmu_path, "off")
+    text = (
+        (tmp_path / "replay.toml")
+        .read_text()
+        .replace("max_gap = 0.05", "max_gap = 0.05\nstart = " + repr(T0 + 2.0))
+    )
+    (tmp_path / "replay.toml").write_text(text)
+    cfg = load_config(tmp_path)
+    _, cut, *_ = prepare(cfg, fmu_path, "off")
+    assert cut.origin + cut.inputs.times[0] == pytest.approx(T0 + 2.0)
+    assert len(cut.fix_step) == 4 and len(full.fix_step) == 8, "the fixes at 2.25 s and after"
+    late = text.replace(f"start = {T0 + 2.0!r}", f"start = {T0 + 10.0!r}")
+    (tmp_path / "replay.toml").write_text(late)
+    with pytest.raises(ConfigError, match="after the IMU log"):
+        prepare(load_config(tmp_path), fmu_path, "off")
+
+
 def test_a_solution_without_velocities_is_fed_position_only(tmp_path, fmu_path):
     cfg = dataset(tmp_path, T0 + 1 + 0.01 * np.arange(300), T0 + 1.25 + 0.25 * np.arange(8))
     _, with_vel, *_ = prepare(cfg, fmu_path, "off")
