@@ -7,9 +7,9 @@ documented line by line). Tables:
   `dvx dvy dvz dtx dty dtz time` for increments), `accel_unit` (`g`, `m/s^2`; increments `m/s`),
   `gyro_unit` (`deg/s`, `rad/s`; increments `rad`, `deg`), `time_unit` (`ms`, `s`),
   `header_lines`, `skip_bad_lines`, `delimiter` (`,`, `whitespace`, or `f64`: binary doubles,
-  KF-GINS's `.bin`); `timetag` (an RTKLIB
-  `.tag` file: GPST from the tags; without it the time column is GPST in Unix-style seconds, or
-  seconds of the GPS week when every log of the data set is stamped so); `time_offset` (s added
+  KF-GINS's `.bin`); `timetag` (an RTKLIB `.tag` file: GPST from the tags; without it the time
+  column is GPST in Unix-style seconds, or seconds of the GPS week when every log of the data
+  set is stamped so); `time_offset` (s added
   to the IMU's GPST); `max_gap` (s: a longer gap between samples is an error); `start` (the
   replay begins at the first sample at or after it, on the logs' time scale: KF-GINS's
   `starttime`, where its given initial state holds).

@@ -27,7 +27,8 @@ pub struct PvtFix {
     /// Antenna NED velocity (m/s); meaningless when `velocity` is `Absent`.
     pub v_ned: Vector3<f64>,
     /// The receiver's own 1-sigma of this fix: horizontal per axis (m), vertical (m), velocity
-    /// per axis (m/s); 0 = use the parameters.
+    /// per axis (m/s); 0 = use the parameters. (A velocity from the positions carries its own
+    /// 1-sigma here, see `aiding::PositionRate`.)
     pub sd: [f64; 3],
     /// Where `v_ned` comes from.
     pub velocity: Velocity,
@@ -57,7 +58,7 @@ impl PvtFix {
     /// not looked at.
     pub fn problem(&self) -> Option<String> {
         let p = &self.pos;
-        let v = self.any_velocity().map_or([0.0; 3], |v| [v.x, v.y, v.z]);
+        let v = self.any_velocity().copied().unwrap_or_else(Vector3::zeros);
         let finite = [p.lat, p.lon, p.alt].iter().chain(v.iter()).all(|v| v.is_finite());
         if !finite {
             Some("non-finite GNSS PVT".into())
@@ -71,8 +72,8 @@ impl PvtFix {
             ))
         } else if !(-12_000.0..=1.0e6).contains(&p.alt) {
             Some(format!("GNSS PVT height {:.1} m out of range", p.alt))
-        } else if Vector3::from(v).norm() > 1.2e4 {
-            Some(format!("GNSS PVT speed {:.3e} m/s is impossible", Vector3::from(v).norm()))
+        } else if v.norm() > 1.2e4 {
+            Some(format!("GNSS PVT speed {:.3e} m/s is impossible", v.norm()))
         } else {
             None
         }

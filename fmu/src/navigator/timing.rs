@@ -143,14 +143,20 @@ mod tests {
         }
     }
 
-    #[test]
-    fn a_late_velocity_is_moved_forward_by_the_ins_velocity_change() {
-        // Accelerating north at 2 m/s^2; the receiver's velocity is 0.13 s old.
+    /// A second of states accelerating north at 2 m/s^2 at 100 Hz, with a 0.13 s velocity latency.
+    fn accelerating_with_late_velocity() -> Timing {
         let mut t = Timing::new(0.0, 0.13);
         let dt = 0.01;
         for k in 0..100 {
             t.record(k as f64 * dt, &state(2.0 * k as f64 * dt), dt);
         }
+        t
+    }
+
+    #[test]
+    fn a_late_velocity_is_moved_forward_by_the_ins_velocity_change() {
+        // Accelerating north at 2 m/s^2; the receiver's velocity is 0.13 s old.
+        let t = accelerating_with_late_velocity();
         let now = 0.99;
         let pvt =
             PvtFix::new(Geodetic::new(0.5, 0.2, 0.0), Vector3::new(2.0 * (now - 0.13), 0.0, 0.0), [0.0; 3]);
@@ -164,11 +170,7 @@ mod tests {
     /// latency is not taken off it.
     #[test]
     fn only_a_measured_velocity_is_moved_forward() {
-        let mut t = Timing::new(0.0, 0.13);
-        let dt = 0.01;
-        for k in 0..100 {
-            t.record(k as f64 * dt, &state(2.0 * k as f64 * dt), dt);
-        }
+        let t = accelerating_with_late_velocity();
         for velocity in [Velocity::FromPositions, Velocity::Absent] {
             let pvt = PvtFix {
                 velocity,
